@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.25)
+# C is needed: ITK's config runs FindHDF5, which fails without it.
+project(thinvol VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(THINVOL_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(THINVOL_WERROR "Treat warnings in thinvol code as errors" ON)
+option(THINVOL_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+if(THINVOL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Warnings for our code only (never for third-party headers, which are SYSTEM).
+add_library(thinvol_warnings INTERFACE)
+# -Wno-restrict: GCC 12 false positives in libstdc++ string code (GCC bug 105329).
+target_compile_options(thinvol_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-restrict $<$<BOOL:${THINVOL_WERROR}>:-Werror>)
+
+find_package(Threads REQUIRED)
+find_package(glm CONFIG REQUIRED)
+find_package(OpenMesh CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta ITKIOTIFF ITKIOGDCM)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+
+add_subdirectory(scene)
+add_subdirectory(xr_app)
+
+if(THINVOL_BUILD_TESTS)
+  find_package(GTest CONFIG REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

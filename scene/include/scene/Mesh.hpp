@@ -1,0 +1,78 @@
+// Triangle meshes: M_curv and M_flat (spec §2), read through OpenMesh
+// (OBJ, PLY, OFF, STL) and validated.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "scene/Result.hpp"
+
+namespace thinvol {
+
+using Face = std::array<std::uint32_t, 3>;
+
+// A mesh as it is in the file: vertex order and face list exactly as stored.
+struct RawMesh {
+  std::vector<glm::dvec3> positions;
+  std::vector<Face> faces;
+  std::vector<glm::dvec2> uv;  // per vertex; empty when the file has none
+};
+
+// Reads OBJ, PLY, OFF or STL through OpenMesh's readers, keeping every face
+// as written (also those OpenMesh's own mesh would reject, so that validation
+// can name the problem). Faces with more than three vertices are fanned.
+// With wantUV, OBJ texture coordinates are returned per vertex (an error if a
+// vertex has two different UVs or none).
+Result<RawMesh> readMesh(const std::filesystem::path& path, bool wantUV = false);
+
+// Writes positions and faces (and per-vertex UVs, OBJ only) through OpenMesh;
+// the format follows the extension. Atomic (temp + rename).
+Result<void> writeMesh(const std::filesystem::path& path, const std::vector<glm::dvec3>& positions,
+                       const std::vector<Face>& faces, const std::vector<glm::dvec2>* uv = nullptr);
+
+// Topology summary used by validation and `thinvol check`.
+struct MeshTopology {
+  std::size_t vertices = 0, edges = 0, faces = 0;
+  std::size_t boundaryLoops = 0;
+  std::size_t nonManifoldEdges = 0;     // edges used by more than two faces
+  std::size_t nonManifoldVertices = 0;  // vertices whose fan is not one disc/half-disc
+  std::size_t isolatedVertices = 0;     // vertices used by no face
+  long eulerCharacteristic = 0;         // V - E + F
+};
+MeshTopology analyseTopology(std::size_t vertexCount, const std::vector<Face>& faces);
+
+enum class MeshUnits { Physical, Voxel };
+
+struct MeshPair {
+  std::vector<glm::dvec3> curved;  // M_curv, physical (mm)
+  std::vector<glm::dvec3> flat;    // M_flat, z == 0, faces CCW seen from +z
+  std::vector<Face> faces;         // shared by both
+};
+
+struct MeshPairLoadOptions {
+  std::optional<std::filesystem::path> flatPath;  // absent: flatFromUV must be set
+  bool flatFromUV = false;  // M_flat from the curved OBJ's UVs, scaled to M_curv's area
+};
+
+// Validates spec §2 and makes M_flat conform: same vertex count, identical
+// face lists, finite coordinates, manifold, one boundary loop and Euler
+// characteristic 1 (a disc), no unused vertices, a flat mesh with non-zero
+// area that is planar (a flat mesh off the xy-plane is rotated into it by a
+// best-fit plane, with a warning; then its faces are made CCW from +z by
+// mirroring if needed, with a warning). Each failure is one distinct message.
+// curvedName / flatName are used in messages (usually the file paths).
+Result<void> validateMeshPair(MeshPair& pair, const std::string& curvedName,
+                              const std::string& flatName, std::vector<std::string>* warnings);
+
+// Reads both meshes and validates them.
+Result<MeshPair> loadMeshPair(const std::filesystem::path& curvedPath,
+                              const MeshPairLoadOptions& options,
+                              std::vector<std::string>* warnings);
+
+}  // namespace thinvol

@@ -1,0 +1,41 @@
+// Render settings shared by the CPU reference and the GPU renderer (spec §3).
+#pragma once
+
+#include <optional>
+#include <string_view>
+
+#include <glm/glm.hpp>
+
+namespace thinvol {
+
+enum class RenderMode { Dvr, Iso, IsoDistance, Mip };
+std::string_view toString(RenderMode m);             // "dvr", "iso", "iso-distance", "mip"
+std::optional<RenderMode> parseRenderMode(std::string_view s);
+
+struct Box {
+  glm::dvec3 lo{0.0}, hi{0.0};
+};
+
+struct RenderParams {
+  RenderMode mode = RenderMode::Dvr;
+  // Transfer-function window in data units: values <= tfMin are transparent
+  // black, >= tfMax opaque white, a linear grey ramp in between. The opacity
+  // is per voxel length (minimum spacing) and corrected for the actual step.
+  double tfMin = 0.0, tfMax = 255.0;
+  double iso = 128.0;
+  double stepVoxels = 0.5;  // marching step in units of the minimum voxel spacing
+  double opacityScale = 1.0;
+  double earlyTerminationAlpha = 0.995;  // stop a DVR ray above this opacity
+  int isoRefinement = 10;                // bisection steps for iso hits
+  // Classical view only.
+  std::optional<Box> crop;  // physical, axis-aligned
+  bool drawSurface = true;  // M_curv drawn inside the box
+};
+
+// Transfer function of dvr (grey ramp over the window): opacity per voxel length.
+inline double tfRamp(double value, double tfMin, double tfMax) {
+  double s = (value - tfMin) / (tfMax > tfMin ? tfMax - tfMin : 1e-30);
+  return s < 0.0 ? 0.0 : (s > 1.0 ? 1.0 : s);
+}
+
+}  // namespace thinvol
