@@ -64,7 +64,8 @@ Result<void> writeBytesAtomically(const std::filesystem::path& path, const void*
                                   std::size_t size) {
   return writeFileAtomically(path, [&](const std::filesystem::path& tmp) -> Result<void> {
     int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd < 0) return ioError(path.string(), std::string("cannot create: ") + std::strerror(errno));
+    if (fd < 0)
+      return ioError(path.string(), std::string("cannot create: ") + std::strerror(errno));
     const char* p = static_cast<const char*>(data);
     std::size_t left = size;
     while (left > 0) {
@@ -78,7 +79,8 @@ Result<void> writeBytesAtomically(const std::filesystem::path& path, const void*
       p += n;
       left -= std::size_t(n);
     }
-    if (::close(fd) != 0) return ioError(path.string(), std::string("cannot close: ") + std::strerror(errno));
+    if (::close(fd) != 0)
+      return ioError(path.string(), std::string("cannot close: ") + std::strerror(errno));
     return {};
   });
 }

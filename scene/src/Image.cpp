@@ -14,7 +14,9 @@ namespace thinvol {
 
 namespace {
 
-std::uint8_t to8(double v) { return std::uint8_t(std::clamp(std::lround(v * 255.0), 0L, 255L)); }
+std::uint8_t to8(double v) {
+  return std::uint8_t(std::clamp(std::lround(v * 255.0), 0L, 255L));
+}
 
 void appendBytes(void* context, void* data, int size) {
   auto* out = static_cast<std::vector<unsigned char>*>(context);
@@ -57,7 +59,8 @@ Result<ImageRGBA> readPngRGBA(const std::filesystem::path& path) {
   int w = 0, h = 0, n = 0;
   std::unique_ptr<unsigned char, void (*)(void*)> data(stbi_load(path.c_str(), &w, &h, &n, 4),
                                                        stbi_image_free);
-  if (!data) return badInput(path.string(), std::string("not a readable image: ") + stbi_failure_reason());
+  if (!data)
+    return badInput(path.string(), std::string("not a readable image: ") + stbi_failure_reason());
   ImageRGBA img(w, h);
   for (std::size_t i = 0; i < img.pixels.size(); ++i) {
     float a = data.get()[4 * i + 3] / 255.0f;
@@ -71,7 +74,8 @@ Result<ImageGray8> readPngGray(const std::filesystem::path& path) {
   int w = 0, h = 0, n = 0;
   std::unique_ptr<unsigned char, void (*)(void*)> data(stbi_load(path.c_str(), &w, &h, &n, 1),
                                                        stbi_image_free);
-  if (!data) return badInput(path.string(), std::string("not a readable image: ") + stbi_failure_reason());
+  if (!data)
+    return badInput(path.string(), std::string("not a readable image: ") + stbi_failure_reason());
   ImageGray8 img(w, h);
   std::copy(data.get(), data.get() + img.pixels.size(), img.pixels.begin());
   return img;
@@ -128,7 +132,8 @@ ImageGray8 thresholdMask(const std::vector<double>& values, int width, int heigh
                          double threshold) {
   CHECK(values.size() == std::size_t(width) * height);
   ImageGray8 m(width, height);
-  for (std::size_t i = 0; i < values.size(); ++i) m.pixels[i] = values[i] > threshold + 0.5 ? 255 : 0;
+  for (std::size_t i = 0; i < values.size(); ++i)
+    m.pixels[i] = values[i] > threshold + 0.5 ? 255 : 0;
   return m;
 }
 

@@ -11,20 +11,28 @@ namespace thinvol {
 
 std::string_view toString(VoxelType type) {
   switch (type) {
-    case VoxelType::U8: return "uint8";
-    case VoxelType::I16: return "int16";
-    case VoxelType::U16: return "uint16";
-    case VoxelType::F32: return "float32";
+    case VoxelType::U8:
+      return "uint8";
+    case VoxelType::I16:
+      return "int16";
+    case VoxelType::U16:
+      return "uint16";
+    case VoxelType::F32:
+      return "float32";
   }
   return "?";
 }
 
 std::size_t bytesPerVoxel(VoxelType type) {
   switch (type) {
-    case VoxelType::U8: return 1;
-    case VoxelType::I16: return 2;
-    case VoxelType::U16: return 2;
-    case VoxelType::F32: return 4;
+    case VoxelType::U8:
+      return 1;
+    case VoxelType::I16:
+      return 2;
+    case VoxelType::U16:
+      return 2;
+    case VoxelType::F32:
+      return 4;
   }
   return 1;
 }
@@ -59,14 +67,20 @@ void Volume::updateMatrices() {
   mInv_ = glm::inverse(m_);
 }
 
-glm::dvec3 Volume::indexToPhysical(glm::dvec3 index) const { return origin_ + m_ * index; }
-glm::dvec3 Volume::physicalToIndex(glm::dvec3 physical) const { return mInv_ * (physical - origin_); }
+glm::dvec3 Volume::indexToPhysical(glm::dvec3 index) const {
+  return origin_ + m_ * index;
+}
+glm::dvec3 Volume::physicalToIndex(glm::dvec3 physical) const {
+  return mInv_ * (physical - origin_);
+}
 
 glm::dvec3 Volume::center() const {
   return indexToPhysical(0.5 * glm::dvec3(dims_ - glm::ivec3(1)));
 }
 
-double Volume::minSpacing() const { return std::min({spacing_.x, spacing_.y, spacing_.z}); }
+double Volume::minSpacing() const {
+  return std::min({spacing_.x, spacing_.y, spacing_.z});
+}
 
 namespace {
 
@@ -113,10 +127,14 @@ double trilinear(const std::byte* base, glm::ivec3 d, glm::dvec3 p) {
 double Volume::voxel(int i, int j, int k) const {
   std::size_t li = linearIndex(i, j, k);
   switch (type_) {
-    case VoxelType::U8: return load<std::uint8_t>(data_.data(), li);
-    case VoxelType::I16: return load<std::int16_t>(data_.data(), li);
-    case VoxelType::U16: return load<std::uint16_t>(data_.data(), li);
-    case VoxelType::F32: return load<float>(data_.data(), li);
+    case VoxelType::U8:
+      return load<std::uint8_t>(data_.data(), li);
+    case VoxelType::I16:
+      return load<std::int16_t>(data_.data(), li);
+    case VoxelType::U16:
+      return load<std::uint16_t>(data_.data(), li);
+    case VoxelType::F32:
+      return load<float>(data_.data(), li);
   }
   return 0.0;
 }
@@ -124,19 +142,31 @@ double Volume::voxel(int i, int j, int k) const {
 void Volume::setVoxel(int i, int j, int k, double v) {
   std::size_t li = linearIndex(i, j, k);
   switch (type_) {
-    case VoxelType::U8: store<std::uint8_t>(data_.data(), li, v); break;
-    case VoxelType::I16: store<std::int16_t>(data_.data(), li, v); break;
-    case VoxelType::U16: store<std::uint16_t>(data_.data(), li, v); break;
-    case VoxelType::F32: store<float>(data_.data(), li, v); break;
+    case VoxelType::U8:
+      store<std::uint8_t>(data_.data(), li, v);
+      break;
+    case VoxelType::I16:
+      store<std::int16_t>(data_.data(), li, v);
+      break;
+    case VoxelType::U16:
+      store<std::uint16_t>(data_.data(), li, v);
+      break;
+    case VoxelType::F32:
+      store<float>(data_.data(), li, v);
+      break;
   }
 }
 
 double Volume::sampleIndex(glm::dvec3 index) const {
   switch (type_) {
-    case VoxelType::U8: return trilinear<std::uint8_t>(data_.data(), dims_, index);
-    case VoxelType::I16: return trilinear<std::int16_t>(data_.data(), dims_, index);
-    case VoxelType::U16: return trilinear<std::uint16_t>(data_.data(), dims_, index);
-    case VoxelType::F32: return trilinear<float>(data_.data(), dims_, index);
+    case VoxelType::U8:
+      return trilinear<std::uint8_t>(data_.data(), dims_, index);
+    case VoxelType::I16:
+      return trilinear<std::int16_t>(data_.data(), dims_, index);
+    case VoxelType::U16:
+      return trilinear<std::uint16_t>(data_.data(), dims_, index);
+    case VoxelType::F32:
+      return trilinear<float>(data_.data(), dims_, index);
   }
   return 0.0;
 }
@@ -172,10 +202,18 @@ void Volume::updateStatistics(int brickSize) {
     }
   };
   switch (type_) {
-    case VoxelType::U8: scan(std::uint8_t{}); break;
-    case VoxelType::I16: scan(std::int16_t{}); break;
-    case VoxelType::U16: scan(std::uint16_t{}); break;
-    case VoxelType::F32: scan(float{}); break;
+    case VoxelType::U8:
+      scan(std::uint8_t{});
+      break;
+    case VoxelType::I16:
+      scan(std::int16_t{});
+      break;
+    case VoxelType::U16:
+      scan(std::uint16_t{});
+      break;
+    case VoxelType::F32:
+      scan(float{});
+      break;
   }
   if (!(lo <= hi)) lo = hi = 0.0;
   minValue_ = lo;

@@ -64,7 +64,7 @@ struct FrameTolerances {
   double degenerateArea = 1e-12;   // face area / (longest edge)^2 below this: zero area
   double singularFrame = 1e-8;     // det(S) / (trace(S)/2)^2 below this: collinear ring
   double parallelTangent = 1e-6;   // |x'| / |x̂| below this: x̂ parallel to n
-  double zeroNormal = 1e-6;        // |interpolated n| below this: fold fallback
+  double zeroNormal = 1e-3;       // |interpolated n| below this: fold fallback
 };
 
 // Angle-weighted vertex normals (Thürmer & Wüthrich 1998) of M_curv.

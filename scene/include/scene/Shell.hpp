@@ -9,6 +9,9 @@
 
 namespace thinvol {
 
+// Axis-aligned bounding box of points (lo = +inf, hi = -inf when empty).
+void boundingBox(const std::vector<glm::dvec3>& points, glm::dvec3& lo, glm::dvec3& hi);
+
 struct Shell {
   MeshPair mesh;
   Adjacency adjacency;

@@ -1,0 +1,49 @@
+#include "scene/Camera.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "scene/Check.hpp"
+
+namespace thinvol {
+
+Ray Camera::pixelRay(int i, int j) const {
+  glm::dvec3 forward = glm::normalize(target - eye);
+  glm::dvec3 right = glm::normalize(glm::cross(forward, up));
+  glm::dvec3 trueUp = glm::cross(right, forward);
+  // Pixel centres in normalised device coordinates, +y up, row 0 at the top.
+  double ndcX = 2.0 * (i + 0.5) / width - 1.0;
+  double ndcY = 1.0 - 2.0 * (j + 0.5) / height;
+  if (kind == Kind::Orthographic) {
+    glm::dvec3 origin =
+        eye + right * (0.5 * ndcX * orthoWidth) + trueUp * (0.5 * ndcY * orthoHeight);
+    return {origin, forward};
+  }
+  double tanY = std::tan(0.5 * glm::radians(fovYDegrees));
+  double tanX = tanY * double(width) / double(height);
+  return {eye, glm::normalize(forward + right * (ndcX * tanX) + trueUp * (ndcY * tanY))};
+}
+
+Camera Camera::fit(const glm::dvec3& lo, const glm::dvec3& hi, int width, int height) {
+  CHECK(width > 0 && height > 0);
+  Camera c;
+  c.kind = Kind::Orthographic;
+  c.width = width;
+  c.height = height;
+  glm::dvec3 centre = 0.5 * (lo + hi);
+  double extent = std::max(hi.x - lo.x, hi.y - lo.y);
+  c.target = glm::dvec3(centre.x, centre.y, 0.0);
+  c.eye = glm::dvec3(centre.x, centre.y, hi.z + extent + 1.0);
+  c.up = glm::dvec3(0, 1, 0);
+  c.orthoWidth = hi.x - lo.x;
+  c.orthoHeight = hi.y - lo.y;
+  return c;
+}
+
+int Camera::fitHeight(const glm::dvec3& lo, const glm::dvec3& hi, int width) {
+  double w = hi.x - lo.x, h = hi.y - lo.y;
+  if (!(w > 0.0)) return std::max(1, width);
+  return std::max(1, int(std::lround(width * h / w)));
+}
+
+}  // namespace thinvol

@@ -1,0 +1,138 @@
+#include "RayMarch.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace thinvol {
+
+SegmentRay makeSegmentRay(const Volume& v, const glm::dvec3& anchor, const glm::dvec3& dir) {
+  SegmentRay r;
+  r.anchor = anchor;
+  r.dir = dir;
+  r.anchorIdx = v.physicalToIndex(anchor);
+  r.dirIdx = v.physicalToIndex(anchor + dir) - r.anchorIdx;
+  return r;
+}
+
+namespace {
+
+bool clipSlabs(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& lo, const glm::dvec3& hi,
+               double& t0, double& t1) {
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(d[a]) < 1e-300) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return false;
+      continue;
+    }
+    double ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return t1 > t0;
+}
+
+}  // namespace
+
+bool clipToVolume(const Volume& v, const SegmentRay& r, double& t0, double& t1) {
+  return clipSlabs(r.anchorIdx, r.dirIdx, glm::dvec3(0.0), glm::dvec3(v.dims() - glm::ivec3(1)), t0,
+                   t1);
+}
+
+bool clipToBox(const glm::dvec3& lo, const glm::dvec3& hi, const SegmentRay& r, double& t0,
+               double& t1) {
+  return clipSlabs(r.anchor, r.dir, lo, hi, t0, t1);
+}
+
+namespace {
+
+double sampleAt(const Volume& v, const SegmentRay& r, double t) {
+  return v.sampleIndex(r.anchorIdx + t * r.dirIdx);
+}
+
+glm::dvec4 isoColor(const Volume& v, const RenderParams& p, const SegmentRay& r, double t) {
+  double shade = headlight(v.gradientPhysical(r.anchor + t * r.dir), r.dir);
+  glm::dvec3 base(1.0);
+  if (p.mode == RenderMode::IsoDistance) {
+    // Spec §3: red before M_curv (t < 0, towards the viewer), blue behind it,
+    // saturation growing with |t| up to the segment's length on that side.
+    double len = t < 0.0 ? r.front : r.back;
+    double sat = len > 0.0 ? std::min(1.0, std::abs(t) / len) : 0.0;
+    base = t < 0.0 ? glm::dvec3(1.0, 1.0 - sat, 1.0 - sat) : glm::dvec3(1.0 - sat, 1.0 - sat, 1.0);
+  }
+  return glm::dvec4(base * shade, 1.0);
+}
+
+}  // namespace
+
+SegmentResult marchSegment(const Volume& v, const RenderParams& p, const SegmentRay& r, double t0,
+                           double t1, std::uint64_t& samples) {
+  SegmentResult out;
+  double len = t1 - t0;
+  if (!(len > 1e-12)) return out;  // zero-length or inverted segment: nothing to sample
+  double h = std::max(1e-6, p.stepVoxels) * v.minSpacing();
+  long n = std::max(1L, long(std::ceil(len / h - 1e-9)));
+  double dt = len / double(n);
+
+  if (p.mode == RenderMode::Dvr) {
+    // Opacity per voxel length, corrected for the actual step (dt / spacing).
+    double exponent = dt / v.minSpacing();
+    glm::dvec3 c(0.0);
+    double a = 0.0;
+    for (long k = 0; k < n; ++k) {
+      double s = tfRamp(sampleAt(v, r, t0 + (k + 0.5) * dt), p.tfMin, p.tfMax);
+      ++samples;
+      double alpha0 = std::min(1.0, s * p.opacityScale);
+      if (alpha0 <= 0.0) continue;
+      double alpha = 1.0 - std::pow(1.0 - alpha0, exponent);
+      c += (1.0 - a) * alpha * glm::dvec3(s);
+      a += (1.0 - a) * alpha;
+      if (a >= p.earlyTerminationAlpha) {
+        out.opaque = true;
+        break;
+      }
+    }
+    out.color = glm::dvec4(c, a);
+    return out;
+  }
+
+  if (p.mode == RenderMode::Mip) {
+    double vmax = -std::numeric_limits<double>::infinity();
+    for (long k = 0; k < n; ++k) {
+      vmax = std::max(vmax, sampleAt(v, r, t0 + (k + 0.5) * dt));
+      ++samples;
+    }
+    double s = tfRamp(vmax, p.tfMin, p.tfMax);
+    out.color = glm::dvec4(s, s, s, s);
+    return out;
+  }
+
+  // iso and iso-distance: first step end at or above the iso value.
+  double prevT = t0;
+  for (long k = 0; k <= n; ++k) {
+    double t = t0 + k * dt;
+    double value = sampleAt(v, r, t);
+    ++samples;
+    if (value < p.iso) {
+      prevT = t;
+      continue;
+    }
+    double lo = prevT, hi = t;
+    if (k > 0) {
+      for (int i = 0; i < p.isoRefinement; ++i) {
+        double mid = 0.5 * (lo + hi);
+        ++samples;
+        if (sampleAt(v, r, mid) >= p.iso)
+          hi = mid;
+        else
+          lo = mid;
+      }
+    }
+    out.color = isoColor(v, p, r, hi);
+    out.opaque = true;
+    return out;
+  }
+  return out;
+}
+
+}  // namespace thinvol

@@ -1,0 +1,220 @@
+// The thinvol binary as a user runs it: exit codes (0 ok, 2 bad input), one
+// clear "error: <file>: <what>" line for each malformed-input class, and
+// nothing written on failure.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "scene/Image.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunResult {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string shellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  fs::path dir;
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir = fs::temp_directory_path() / (std::string("thinvol-cli-") + info->name() + "-" +
+                                       std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir);
+  }
+  RunResult run(const std::vector<std::string>& args) {
+    std::string cmd = shellQuote(THINVOL_BINARY);
+    for (const auto& a : args) cmd += " " + shellQuote(a);
+    cmd += " >" + shellQuote((dir / "stdout.txt").string()) + " 2>" +
+           shellQuote((dir / "stderr.txt").string());
+    int status = std::system(cmd.c_str());
+    RunResult r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(dir / "stdout.txt");
+    r.err = slurp(dir / "stderr.txt");
+    return r;
+  }
+  fs::path write(const std::string& name, const std::string& content) {
+    fs::path p = dir / name;
+    std::ofstream(p, std::ios::binary) << content;
+    return p;
+  }
+  // A valid small scene on disk, from the built-in demo.
+  void writeDemo() { ASSERT_EQ(run({"demo", "scroll", "--out", (dir / "demo").string()}).code, 0); }
+};
+
+// Exactly one line on stderr: "error: <where>: <what>", mentioning `where`.
+void expectOneErrorLine(const RunResult& r, const std::string& where, const std::string& phrase) {
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(where), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(phrase), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, HelpAndVersion) {
+  RunResult h = run({"--help"});
+  EXPECT_EQ(h.code, 0);
+  for (const char* sub : {"render", "demo", "check"}) EXPECT_NE(h.out.find(sub), std::string::npos);
+  for (const char* sub : {"render", "demo", "check"}) {
+    RunResult s = run({sub, "--help"});
+    EXPECT_EQ(s.code, 0) << sub;
+    EXPECT_NE(s.out.find("Usage"), std::string::npos) << sub;
+  }
+  RunResult v = run({"--version"});
+  EXPECT_EQ(v.code, 0);
+  EXPECT_NE(v.out.find("thinvol "), std::string::npos);
+}
+
+TEST_F(Cli, UnknownOptionIsBadInput) {
+  RunResult r = run({"render", "--no-such-option"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+}
+
+TEST_F(Cli, UnknownDemo) {
+  RunResult r = run({"render", "--demo", "teapot", "-o", (dir / "x.png").string()});
+  expectOneErrorLine(r, "teapot", "unknown phantom");
+  EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
+TEST_F(Cli, DemoWritesAllFilesAndCheckAcceptsThem) {
+  writeDemo();
+  for (const char* f : {"volume.nrrd", "curved.obj", "flat.obj", "truth.png", "meta.json"})
+    EXPECT_TRUE(fs::exists(dir / "demo" / f)) << f;
+  fs::path d = dir / "demo";
+  RunResult c = run({"check", "--volume", (d / "volume.nrrd").string(), "--curved",
+                     (d / "curved.obj").string(), "--flat", (d / "flat.obj").string()});
+  EXPECT_EQ(c.code, 0) << c.err;
+  for (const char* s : {"dimensions", "spacing", "origin", "value range", "vertices", "faces",
+                        "boundary loops", "fallbacks", "inside"})
+    EXPECT_NE(c.out.find(s), std::string::npos) << s << "\n" << c.out;
+}
+
+TEST_F(Cli, RenderFromFilesEqualsRenderFromDemo) {
+  // The files `demo` writes hold the same scene as the built-in demo: the
+  // renders agree (meshes pass through OBJ text, hence a tolerance).
+  writeDemo();
+  fs::path d = dir / "demo";
+  RunResult a = run({"render", "--cpu", "--demo", "scroll", "--fit", "--size", "160", "-o",
+                     (dir / "a.png").string()});
+  ASSERT_EQ(a.code, 0) << a.err;
+  nlohmann::json meta = nlohmann::json::parse(slurp(d / "meta.json"));
+  auto num = [&](const char* k) { return std::to_string(meta.at(k).get<double>()); };
+  RunResult b = run({"render", "--cpu", "--volume", (d / "volume.nrrd").string(), "--curved",
+                     (d / "curved.obj").string(), "--flat", (d / "flat.obj").string(), "--fit",
+                     "--size", "160", "--front", num("front"), "--back", num("back"), "--tf-min",
+                     num("tf_min"), "--tf-max", num("tf_max"), "--iso", num("iso"), "--mode",
+                     meta.at("mode").get<std::string>(), "-o", (dir / "b.png").string()});
+  ASSERT_EQ(b.code, 0) << b.err;
+  auto ia = thinvol::readPngRGBA(dir / "a.png"), ib = thinvol::readPngRGBA(dir / "b.png");
+  ASSERT_TRUE(ia.ok() && ib.ok());
+  ASSERT_EQ(ia->width, ib->width);
+  ASSERT_EQ(ia->height, ib->height);
+  EXPECT_LT(thinvol::compareImages(*ia, *ib).rmse, 1.0);
+  // A negative length is rejected before anything is written.
+  RunResult c = run({"render", "--demo", "scroll", "--front", "-1", "-o", (dir / "c.png").string()});
+  EXPECT_EQ(c.code, 2);
+  EXPECT_FALSE(fs::exists(dir / "c.png"));
+}
+
+TEST_F(Cli, MalformedVolumes) {
+  writeDemo();
+  fs::path d = dir / "demo";
+  auto check = [&](const fs::path& vol) {
+    return run({"check", "--volume", vol.string(), "--curved", (d / "curved.obj").string(), "--flat",
+                (d / "flat.obj").string()});
+  };
+  expectOneErrorLine(check(write("empty.nrrd", "")), "empty.nrrd", "");
+  std::mt19937 rng(5);
+  std::string garbage(4096, '\0');
+  for (char& c : garbage) c = char(rng() & 0xff);
+  expectOneErrorLine(check(write("garbage.nrrd", garbage)), "garbage.nrrd", "");
+  expectOneErrorLine(check(write("garbage.nii", garbage)), "garbage.nii", "");
+  // A 93-byte header that declares 17 GB.
+  std::string bomb =
+      "NRRD0004\ntype: uint16\ndimension: 3\nsizes: 2048 2048 2048\nencoding: gzip\n\n";
+  expectOneErrorLine(check(write("bomb.nrrd", bomb + "xx")), "bomb.nrrd", "");
+  expectOneErrorLine(check(write("trunc.nrrd",
+                                 "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 8 8 8\nencoding: raw\n\n" +
+                                     std::string(100, 'a'))),
+                     "trunc.nrrd", "truncated");
+  expectOneErrorLine(check(write("type.nrrd", "NRRD0004\ntype: foo\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n\n" +
+                                                  std::string(8, 'a'))),
+                     "type.nrrd", "");
+  expectOneErrorLine(check(write("zero.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 0 2\nencoding: raw\n\n")),
+                     "zero.nrrd", "");
+  expectOneErrorLine(check(dir / "missing.nrrd"), "missing.nrrd", "");
+}
+
+TEST_F(Cli, MalformedMeshes) {
+  writeDemo();
+  fs::path d = dir / "demo";
+  auto check = [&](const fs::path& curved, const fs::path& flat) {
+    return run({"check", "--volume", (d / "volume.nrrd").string(), "--curved", curved.string(),
+                "--flat", flat.string()});
+  };
+  fs::path flat = d / "flat.obj";
+  expectOneErrorLine(check(write("empty.obj", ""), flat), "empty.obj", "");
+  expectOneErrorLine(check(write("nan.obj", "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n"), flat), "nan.obj", "");
+  expectOneErrorLine(check(write("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"), flat), "range.obj", "");
+  // Vertex-count mismatch with the demo's flat mesh.
+  expectOneErrorLine(check(write("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), flat), "", "vert");
+  // A closed mesh (tetrahedron) for both.
+  fs::path tet = write("tet.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n");
+  expectOneErrorLine(check(tet, tet), "tet.obj", "");
+  // Collinear flat mesh.
+  fs::path c2 = write("c.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  fs::path col = write("col.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
+  expectOneErrorLine(check(c2, col), "col.obj", "");
+}
+
+TEST_F(Cli, RenderWritesPng) {
+  fs::path out = dir / "thin.png";
+  RunResult r = run({"render", "--cpu", "--demo", "scroll", "--fit", "--size", "120", "-o", out.string()});
+  EXPECT_EQ(r.code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(out));
+  std::string png = slurp(out);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  fs::path ctx = dir / "context.png";
+  r = run({"render", "--cpu", "--demo", "scroll", "--context", "--size", "64x48", "-o", ctx.string()});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(ctx));
+  // Bad option values: exit 2, no file.
+  fs::path bad = dir / "bad.png";
+  EXPECT_EQ(run({"render", "--demo", "scroll", "--size", "0x5", "-o", bad.string()}).code, 2);
+  EXPECT_EQ(run({"render", "--demo", "scroll", "--fit", "--context", "-o", bad.string()}).code, 2);
+  EXPECT_EQ(run({"render", "--demo", "scroll", "--tf-min", "10", "--tf-max", "5", "-o", bad.string()}).code, 2);
+  EXPECT_FALSE(fs::exists(bad));
+}
+
+}  // namespace

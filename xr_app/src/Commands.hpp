@@ -1,0 +1,26 @@
+// Subcommands: each registers its options on the CLI11 app and returns the
+// callback that runs it. Callbacks return the exit code or an Error.
+#pragma once
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+#include "scene/Result.hpp"
+
+namespace thinvol::app {
+
+struct GlobalOptions {
+  bool verbose = false;
+  bool quiet = false;
+};
+
+using CommandRun = std::function<Result<int>()>;
+
+CommandRun addRenderCommand(CLI::App& app, const GlobalOptions& g);
+CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g);
+CommandRun addDemoCommand(CLI::App& app, const GlobalOptions& g);
+// `thinvol` with no subcommand: the main job on the built-in demo.
+Result<int> runMainJob(const GlobalOptions& g);
+
+}  // namespace thinvol::app

@@ -1,0 +1,103 @@
+#include "SceneInputs.hpp"
+
+#include "scene/Mesh.hpp"
+#include "scene/VolumeIO.hpp"
+
+namespace thinvol::app {
+
+void addSceneInputOptions(CLI::App& cmd, SceneInputOptions& o) {
+  cmd.add_option("--demo", o.demo, "Built-in phantom: scroll, papyrus, dome, battery")
+      ->group("Data");
+  cmd.add_option("--volume", o.volume,
+                 "Volume file or folder (NRRD, NIfTI, MetaImage, TIFF, DICOM, raw)")
+      ->group("Data");
+  cmd.add_option("--curved", o.curved, "M_curv mesh (OBJ, PLY, OFF, STL)")->group("Data");
+  cmd.add_option("--flat", o.flat, "M_flat mesh, same vertices and faces as M_curv")
+      ->group("Data");
+  cmd.add_flag("--flat-from-uv", o.flatFromUV, "Take M_flat from the OBJ texture coordinates of --curved")
+      ->group("Data");
+  cmd.add_option("--mesh-units", o.meshUnits, "Units of M_curv coordinates")
+      ->check(CLI::IsMember({"physical", "voxel"}))
+      ->default_str("physical")
+      ->group("Data");
+  cmd.add_option("--dims", o.dims, "Raw volume: dimensions X,Y,Z")->delimiter(',')->expected(3)
+      ->group("Raw volume");
+  cmd.add_option("--type", o.type, "Raw volume: voxel type")
+      ->check(CLI::IsMember({"uint8", "int16", "uint16", "float32"}))
+      ->group("Raw volume");
+  cmd.add_option("--spacing", o.spacing, "Raw volume: voxel spacing X,Y,Z in mm")
+      ->delimiter(',')->expected(3)->group("Raw volume");
+  cmd.add_option("--raw-header-bytes", o.rawHeaderBytes, "Raw volume: bytes to skip")
+      ->group("Raw volume");
+  cmd.add_flag("--big-endian", o.bigEndian, "Raw volume: big-endian voxels")->group("Raw volume");
+  cmd.add_option("--max-memory", o.maxMemory,
+                 "Memory budget for the volume, e.g. 8G (default: half of physical memory)")
+      ->group("Data");
+}
+
+namespace {
+
+Result<VolumeLoadOptions> volumeOptions(const SceneInputOptions& o) {
+  VolumeLoadOptions vo;
+  if (!o.maxMemory.empty()) {
+    auto bytes = parseByteSize(o.maxMemory);
+    if (!bytes || *bytes == 0)
+      return badInput("--max-memory", "not a size: '" + o.maxMemory + "' (e.g. 8G, 512M)");
+    vo.maxMemoryBytes = *bytes;
+  }
+  if (!o.dims.empty() || !o.type.empty()) {
+    if (o.dims.size() != 3 || o.type.empty())
+      return badInput("--dims", "a raw volume needs --dims X,Y,Z and --type");
+    RawVolumeSpec raw;
+    raw.dims = glm::ivec3(o.dims[0], o.dims[1], o.dims[2]);
+    raw.type = o.type == "uint8"   ? VoxelType::U8
+               : o.type == "int16" ? VoxelType::I16
+               : o.type == "uint16" ? VoxelType::U16
+                                    : VoxelType::F32;
+    if (o.spacing.size() == 3) raw.spacing = glm::dvec3(o.spacing[0], o.spacing[1], o.spacing[2]);
+    raw.headerBytes = o.rawHeaderBytes;
+    raw.bigEndian = o.bigEndian;
+    vo.raw = raw;
+  }
+  return vo;
+}
+
+}  // namespace
+
+Result<LoadedScene> loadScene(const SceneInputOptions& o) {
+  LoadedScene s;
+  if (!o.demo.empty()) {
+    if (!o.volume.empty() || !o.curved.empty() || !o.flat.empty())
+      return badInput("--demo", "give either --demo or --volume/--curved/--flat, not both");
+    auto phantom = makePhantom(o.demo);
+    if (!phantom.ok()) return phantom.error();
+    s.volume = std::move(phantom->volume);
+    s.mesh = std::move(phantom->mesh);
+    s.meta = phantom->meta;
+    s.volumeName = s.curvedName = s.flatName = "demo " + o.demo;
+    return s;
+  }
+  if (o.volume.empty()) return badInput("--volume", "missing: give --demo NAME or --volume FILE");
+  if (o.curved.empty()) return badInput("--curved", "missing: give the M_curv mesh");
+  if (o.flat.empty() && !o.flatFromUV)
+    return badInput("--flat", "missing: give the M_flat mesh or --flat-from-uv");
+  auto vo = volumeOptions(o);
+  if (!vo.ok()) return vo.error();
+  auto volume = loadVolume(o.volume, *vo);
+  if (!volume.ok()) return volume.error();
+  s.volume = std::move(*volume);
+  MeshPairLoadOptions mo;
+  if (!o.flat.empty()) mo.flatPath = o.flat;
+  mo.flatFromUV = o.flatFromUV;
+  auto mesh = loadMeshPair(o.curved, mo, &s.warnings);
+  if (!mesh.ok()) return mesh.error();
+  s.mesh = std::move(*mesh);
+  if (o.meshUnits == "voxel")
+    for (auto& p : s.mesh.curved) p = s.volume.indexToPhysical(p);
+  s.volumeName = o.volume;
+  s.curvedName = o.curved;
+  s.flatName = o.flat.empty() ? o.curved + " (UVs)" : o.flat;
+  return s;
+}
+
+}  // namespace thinvol::app

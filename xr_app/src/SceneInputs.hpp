@@ -1,0 +1,46 @@
+// The data options every data-taking subcommand shares (spec §4: --demo NAME
+// or --volume/--curved/--flat, raw volume flags, mesh units, memory budget),
+// and loading them into a Volume and a Shell.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "scene/Phantoms.hpp"
+#include "scene/Result.hpp"
+#include "scene/Shell.hpp"
+#include "scene/Volume.hpp"
+
+namespace thinvol::app {
+
+struct SceneInputOptions {
+  std::string demo;
+  std::string volume, curved, flat;
+  bool flatFromUV = false;
+  std::string meshUnits = "physical";
+  // Raw volumes.
+  std::vector<int> dims;
+  std::string type;
+  std::vector<double> spacing;
+  std::uint64_t rawHeaderBytes = 0;
+  bool bigEndian = false;
+  std::string maxMemory;
+};
+
+void addSceneInputOptions(CLI::App& cmd, SceneInputOptions& o);
+
+struct LoadedScene {
+  Volume volume;
+  MeshPair mesh;
+  std::optional<PhantomMeta> meta;  // demo data only
+  std::string volumeName, curvedName, flatName;
+  std::vector<std::string> warnings;
+};
+
+// Loads the demo or the files; one Error on anything wrong.
+Result<LoadedScene> loadScene(const SceneInputOptions& o);
+
+}  // namespace thinvol::app
