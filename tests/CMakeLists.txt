@@ -17,7 +17,8 @@ if(THINVOL_CLI_TEST_SOURCES)
   add_executable(thinvol_cli_tests ${THINVOL_CLI_TEST_SOURCES})
   target_link_libraries(thinvol_cli_tests PRIVATE thinvol_scene thinvol_warnings GTest::gtest_main
                                                   nlohmann_json::nlohmann_json)
-  target_compile_definitions(thinvol_cli_tests PRIVATE THINVOL_BINARY="$<TARGET_FILE:thinvol>")
+  target_compile_definitions(thinvol_cli_tests PRIVATE THINVOL_BINARY="$<TARGET_FILE:thinvol>"
+                                                    THINVOL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(thinvol_cli_tests thinvol)
   gtest_discover_tests(thinvol_cli_tests DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "THINVOL_TEST_OUTPUT_DIR=${CMAKE_BINARY_DIR}/test-output")

@@ -18,15 +18,23 @@ namespace thinvol {
 namespace {
 
 // Runs shadeRow(y, stats) for every row on a few threads, merging the stats.
-void forEachRow(int height, int threads, CpuRenderStats* total,
+void forEachRow(int height, const CpuRenderOptions& options, CpuRenderStats* total,
                 const std::function<void(int, CpuRenderStats&)>& shadeRow) {
+  int threads = options.threads;
   int n = threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()));
   n = std::max(1, std::min(n, height));
-  std::atomic<int> next{0};
+  std::atomic<int> next{0}, done{0};
   std::mutex mutex;
   auto worker = [&]() {
     CpuRenderStats local;
-    for (int y = next++; y < height; y = next++) shadeRow(y, local);
+    for (int y = next++; y < height; y = next++) {
+      shadeRow(y, local);
+      int finished = ++done;
+      if (options.progress) {
+        std::lock_guard<std::mutex> lock(mutex);
+        options.progress(double(finished) / height);
+      }
+    }
     if (total) {
       std::lock_guard<std::mutex> lock(mutex);
       total->raysHit += local.raysHit;
@@ -58,7 +66,7 @@ ImageRGBA renderThinCpu(const Volume& volume, const Shell& shell, const Camera& 
   // M_flat is the proxy geometry: the view ray's hit on it gives the fragment
   // (face and barycentrics), as rasterising M_flat does on the GPU.
   TriangleBvh proxy(shell.mesh.flat, shell.mesh.faces);
-  forEachRow(camera.height, options.threads, stats, [&](int y, CpuRenderStats& st) {
+  forEachRow(camera.height, options, stats, [&](int y, CpuRenderStats& st) {
     for (int x = 0; x < camera.width; ++x) {
       Ray ray = camera.pixelRay(x, y);
       TriangleHit hit;
@@ -97,7 +105,7 @@ ImageRGBA renderClassicalCpu(const Volume& volume, const Shell* shell, const Cam
   if (shell && params.drawSurface)
     surface = std::make_unique<TriangleBvh>(shell->mesh.curved, shell->mesh.faces);
   const glm::dvec3 surfaceColor(0.85, 0.65, 0.25);
-  forEachRow(camera.height, options.threads, stats, [&](int y, CpuRenderStats& st) {
+  forEachRow(camera.height, options, stats, [&](int y, CpuRenderStats& st) {
     for (int x = 0; x < camera.width; ++x) {
       Ray ray = camera.pixelRay(x, y);
       SegmentRay seg = makeSegmentRay(volume, ray.origin, ray.direction);

@@ -218,3 +218,24 @@ TEST_F(Cli, RenderWritesPng) {
 }
 
 }  // namespace
+
+namespace {
+
+// docs/cli.md stays true to --help: every long option of every subcommand is on it.
+TEST_F(Cli, DocsListEveryOption) {
+  std::string doc = slurp(fs::path(THINVOL_SOURCE_DIR) / "docs" / "cli.md");
+  ASSERT_FALSE(doc.empty());
+  for (const char* sub : {"render", "demo", "check"}) {
+    RunResult h = run({sub, "--help"});
+    std::size_t pos = 0;
+    while ((pos = h.out.find("--", pos)) != std::string::npos) {
+      std::size_t end = h.out.find_first_of(" ,=\n", pos);
+      std::string opt = h.out.substr(pos, end - pos);
+      pos = end;
+      if (opt == "--help") continue;
+      EXPECT_NE(doc.find("`" + opt), std::string::npos) << sub << " " << opt << " missing in docs/cli.md";
+    }
+  }
+}
+
+}  // namespace

@@ -46,7 +46,7 @@ void compareWithGolden(const ImageRGBA& actual, const std::string& name) {
   ASSERT_EQ(quantised.width, expected->width);
   ASSERT_EQ(quantised.height, expected->height);
   ImageDiff d = compareImages(quantised, *expected);
-  RecordProperty("rmse", std::to_string(d.rmse));
+  ::testing::Test::RecordProperty(name + "_rmse", std::to_string(d.rmse));
   if (d.rmse > 0.5 || d.maxAbs > 16.0) {
     ImageRGBA diff(actual.width, actual.height);
     for (std::size_t i = 0; i < diff.pixels.size(); ++i) {

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "Commands.hpp"
+#include "Progress.hpp"
 #include "SceneInputs.hpp"
 #include "ViewOptions.hpp"
 #include "scene/CpuRenderer.hpp"
@@ -27,12 +28,15 @@ Result<int> renderToFile(LoadedScene& scene, const ResolvedView& view, const std
   Shell shell = Shell::build(std::move(scene.mesh), view.front, view.back);
   CpuRenderOptions ro;
   ro.threads = threads;
+  Progress progress("render", g.quiet);
+  ro.progress = [&](double f) { progress.update(f); };
   CpuRenderStats stats;
   auto t0 = std::chrono::steady_clock::now();
   ImageRGBA image = view.context
                         ? renderClassicalCpu(scene.volume, &shell, view.camera, view.params, ro, &stats)
                         : renderThinCpu(scene.volume, shell, view.camera, view.params, ro, &stats);
   double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  progress.finish();
   TV_TRY(writePng(out, image));
   if (timing)
     std::printf("render: %.1f ms (CPU reference, %d x %d, %llu samples)\n", ms, image.width,

@@ -3,6 +3,8 @@
 // the whole volume, modes dvr / iso / iso-distance / mip. Threads over rows.
 #pragma once
 
+#include <functional>
+
 #include "scene/Camera.hpp"
 #include "scene/Image.hpp"
 #include "scene/RenderParams.hpp"
@@ -20,6 +22,9 @@ struct CpuRenderStats {
 
 struct CpuRenderOptions {
   int threads = 0;  // 0: hardware concurrency
+  // Called with the finished fraction of rows, from the rendering threads
+  // (serialised); may be empty.
+  std::function<void(double)> progress;
 };
 
 ImageRGBA renderThinCpu(const Volume& volume, const Shell& shell, const Camera& camera,

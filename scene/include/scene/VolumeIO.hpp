@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <string_view>
 
 #include <glm/glm.hpp>
 
@@ -39,16 +40,34 @@ struct VolumeLoadOptions {
 // Half of the physical memory of this machine.
 std::uint64_t defaultMemoryBudget();
 
-// Parses a size such as "8G", "512M", "1.5GiB", "123456" (bytes). Returns
-// nullopt for anything else.
+// Parses a size such as "8G", "512M", "1.5GiB", "2k", "123456" (bytes).
+// Units k, m, g, t, p, e (optionally followed by b or ib, any case) are
+// binary multiples (1024). Returns nullopt for anything else, including
+// negative sizes, fractional bytes and sizes beyond 2^64 - 1.
 std::optional<std::uint64_t> parseByteSize(std::string_view text);
 
+// Reads a volume file or folder. Every failure is an Error whose where is the
+// path and whose what is one lower-case line; nothing throws. The loaded
+// volume has its statistics (value range, bricks) computed.
 Result<Volume> loadVolume(const std::filesystem::path& path, const VolumeLoadOptions& options = {});
 
-// Writes a volume; the format follows the extension (.nrrd/.nhdr, .nii,
-// .nii.gz, .mha/.mhd, .tif/.tiff as one multi-page file). NRRD and NIfTI are
-// gzip-compressed when compress is true. Written atomically (temp + rename).
+// Writes a volume; the format follows the extension: .nrrd, .nii, .nii.gz,
+// .mha, .tif/.tiff (one multi-page file; TIFF keeps no origin or direction).
+// With compress, NRRD is gzip-encoded, MetaImage zlib-compressed and TIFF
+// deflate-compressed; NIfTI follows its name (.nii.gz compressed, .nii not).
+// Written atomically (temp + rename), so the detached-header variants
+// (.nhdr, .mhd: two files) are refused.
 Result<void> saveVolume(const Volume& volume, const std::filesystem::path& path,
                         bool compress = true);
+
+enum class SliceFormat { Tiff, Dicom };
+
+// Writes one 2-D file per z slice into folder (created if missing):
+// slice_0000.tif, ... or slice_0000.dcm, ... (one DICOM CT series with image
+// position, orientation and spacing per slice; integer voxel types only).
+// loadVolume(folder) reads either back. Each file is written atomically; the
+// folder as a whole is not.
+Result<void> saveVolumeSlices(const Volume& volume, const std::filesystem::path& folder,
+                              SliceFormat format);
 
 }  // namespace thinvol

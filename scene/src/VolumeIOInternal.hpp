@@ -1,0 +1,98 @@
+// Pieces shared by VolumeIO.cpp (single files, raw, saving) and
+// VolumeIOSeries.cpp (folders: DICOM series and TIFF stacks). Private to scene.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include <itkImageIOBase.h>
+#include <itkMetaDataDictionary.h>
+
+#include "scene/Result.hpp"
+#include "scene/Volume.hpp"
+#include "scene/VolumeIO.hpp"
+
+namespace thinvol::volio {
+
+// Registers the ITK IO factories we link (NRRD, NIfTI, MetaImage, TIFF,
+// GDCM) once per process; safe to call from several threads.
+void registerItkFactories();
+
+// Errors libtiff reported on this thread since the last clear (the first
+// one, as one line; empty when none). See VolumeIOCommon.cpp for why.
+void clearTiffErrors();
+std::string takeTiffErrors();
+
+// One short lower-case line from an ITK exception: ITK descriptions carry the
+// class name, an object address and, for NRRD, a whole biff error stack.
+std::string condenseItkMessage(const char* description);
+
+// "512 bytes", "3.0 KiB", "17.2 GiB".
+std::string formatBytes(std::uint64_t bytes);
+
+// What a header declares, checked: the geometry is valid for a Volume and the
+// voxels are scalar. dims are at most INT32_MAX each.
+struct ImageInfo {
+  std::array<std::uint64_t, 3> dims{1, 1, 1};
+  glm::dvec3 spacing{1.0};
+  glm::dvec3 origin{0.0};
+  glm::dmat3 direction{1.0};
+  itk::IOComponentEnum component = itk::IOComponentEnum::UNKNOWNCOMPONENTTYPE;
+  std::size_t componentBytes = 0;  // in the file, as ITK reports it
+  std::uint64_t voxels = 0;
+  std::uint64_t fileBytes = 0;  // voxels * componentBytes
+  VoxelType type = VoxelType::U8;
+  bool needsConversion = false;  // the file type differs from `type`
+};
+
+// Validates the information an ImageIOBase read (ReadImageInformation done).
+Result<ImageInfo> describeImage(const itk::ImageIOBase& io, const std::string& where);
+
+// Checks dims, spacing, origin and direction; shared by raw and ITK paths.
+Result<void> checkGeometry(const std::string& where, const std::array<std::uint64_t, 3>& dims,
+                           glm::dvec3 spacing, glm::dvec3 origin, const glm::dmat3& direction);
+
+// a * b * c * d with overflow detection.
+Result<std::uint64_t> checkedProduct(const std::string& where, std::uint64_t a, std::uint64_t b,
+                                     std::uint64_t c, std::uint64_t d);
+
+// needed > budget: "volume needs X, more than the memory budget of Y (--max-memory)".
+Result<void> checkBudget(const std::string& where, std::uint64_t needed,
+                         const VolumeLoadOptions& options);
+// Uncompressed data must be present in full.
+Result<void> checkUncompressed(const std::string& where, std::uint64_t declared,
+                               std::uint64_t available);
+// Compressed data cannot expand by more than kMaxCompressionRatio.
+Result<void> checkCompressed(const std::string& where, std::uint64_t declared,
+                             std::uint64_t compressedBytes);
+
+// True when ITK component type c is stored as VoxelType t without conversion.
+bool isNativeType(itk::IOComponentEnum c, VoxelType t);
+
+// Converts count values of ITK component type `from` at src into `to` at dst
+// (rounded and clamped for integer targets).
+void convertVoxels(const void* src, itk::IOComponentEnum from, std::size_t count, VoxelType to,
+                   std::byte* dst);
+
+// Reads the whole image an ImageIOBase describes into dst (info.voxels
+// voxels of info.type), converting through a staging buffer when needed.
+// ITK exceptions propagate (the caller turns them into one line).
+void readInto(itk::ImageIOBase& io, const ImageInfo& info, std::byte* dst);
+
+// Regular file size, or 0 when it cannot be read.
+std::uint64_t fileSize(const std::filesystem::path& path);
+
+// Writes slices [zBegin, zBegin + zCount) of volume through io to file, with
+// the physical space of that slab; dict (optional) goes to the IO (DICOM tags).
+void writeSlab(const Volume& volume, int zBegin, int zCount, itk::ImageIOBase* io,
+               const std::string& file, bool compress, const itk::MetaDataDictionary* dict);
+
+// A folder: a DICOM series if GDCM finds one, else a stack of 2-D TIFFs.
+Result<Volume> loadFolder(const std::filesystem::path& folder, const VolumeLoadOptions& options);
+
+}  // namespace thinvol::volio
