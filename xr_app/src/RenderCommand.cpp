@@ -19,12 +19,13 @@ struct RenderOptions {
   std::string out;
   bool cpu = false;
   bool timing = false;
+  bool opaque = false;
   int threads = 0;
 };
 
 // Renders a loaded scene with resolved settings; shared by `render` and the main job.
 Result<int> renderToFile(LoadedScene& scene, const ResolvedView& view, const std::string& out,
-                         int threads, bool timing, const GlobalOptions& g) {
+                         int threads, bool timing, bool opaque, const GlobalOptions& g) {
   Shell shell = Shell::build(std::move(scene.mesh), view.front, view.back);
   CpuRenderOptions ro;
   ro.threads = threads;
@@ -37,6 +38,10 @@ Result<int> renderToFile(LoadedScene& scene, const ResolvedView& view, const std
                         : renderThinCpu(scene.volume, shell, view.camera, view.params, ro, &stats);
   double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   progress.finish();
+  // rgb is premultiplied, i.e. already composited over black: opaque output
+  // only sets alpha, for viewers that show transparency as white.
+  if (opaque)
+    for (auto& px : image.pixels) px.a = 1.0f;
   TV_TRY(writePng(out, image));
   if (timing)
     std::printf("render: %.1f ms (CPU reference, %d x %d, %llu samples)\n", ms, image.width,
@@ -59,6 +64,7 @@ CommandRun addRenderCommand(CLI::App& app, const GlobalOptions& g) {
   cmd->add_flag("--cpu", o->cpu,
                 "Use the double-precision CPU reference renderer (currently the only renderer)");
   cmd->add_flag("--timing", o->timing, "Print the render time");
+  cmd->add_flag("--opaque", o->opaque, "Write the image composited over black, without transparency");
   cmd->add_option("--threads", o->threads, "CPU threads (0: all cores)")->check(CLI::NonNegativeNumber);
   return [o, &g]() -> Result<int> {
     auto scene = loadScene(o->inputs);
@@ -67,7 +73,7 @@ CommandRun addRenderCommand(CLI::App& app, const GlobalOptions& g) {
       if (!g.quiet) std::fprintf(stderr, "warning: %s\n", w.c_str());
     auto view = resolveView(o->view, *scene);
     if (!view.ok()) return view.error();
-    return renderToFile(*scene, *view, o->out, o->threads, o->timing, g);
+    return renderToFile(*scene, *view, o->out, o->threads, o->timing, o->opaque, g);
   };
 }
 
@@ -89,7 +95,7 @@ Result<int> runMainJob(const GlobalOptions& g) {
   vo.size = "900";
   auto view = resolveView(vo, *scene);
   if (!view.ok()) return view.error();
-  return renderToFile(*scene, *view, out, 0, false, g);
+  return renderToFile(*scene, *view, out, 0, false, true, g);
 }
 
 }  // namespace thinvol::app

@@ -24,6 +24,11 @@ struct PhantomMeta {
   RenderMode mode = RenderMode::Dvr;  // the mode in which truth is best seen
   int fitWidth = 512;                 // truth.png width (height from the aspect)
   std::string description;
+  // The sheet the phantom is built from (mm), for tests and meta.json: body
+  // thickness, and the ink layer on the front face (0: the marks lie inside
+  // the body, as the battery's defects do).
+  double sheetThickness = 0.0;
+  double inkThickness = 0.0;
 };
 
 struct Phantom {
