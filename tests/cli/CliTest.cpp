@@ -239,3 +239,35 @@ TEST_F(Cli, DocsListEveryOption) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(Cli, ConfigPresetsAndErrors) {
+  // A preset from a user config file equals the same window given explicitly.
+  fs::path cfg = write("my.toml", "[tf_presets.narrow]\ntf_min = 100.0\ntf_max = 140.0\n");
+  fs::path a = dir / "a.png", b = dir / "b.png";
+  RunResult ra = run({"render", "--demo", "scroll", "--fit", "--size", "96", "--config", cfg.string(),
+                      "--tf-preset", "narrow", "-o", a.string()});
+  ASSERT_EQ(ra.code, 0) << ra.err;
+  RunResult rb = run({"render", "--demo", "scroll", "--fit", "--size", "96", "--tf-min", "100",
+                      "--tf-max", "140", "-o", b.string()});
+  ASSERT_EQ(rb.code, 0) << rb.err;
+  EXPECT_EQ(slurp(a), slurp(b));
+  // The shipped presets differ from it: the image changes.
+  RunResult rc = run({"render", "--demo", "scroll", "--fit", "--size", "96", "--tf-preset", "sheet",
+                      "-o", (dir / "c.png").string()});
+  ASSERT_EQ(rc.code, 0) << rc.err;
+  EXPECT_NE(slurp(a), slurp(dir / "c.png"));
+  expectOneErrorLine(run({"render", "--demo", "scroll", "--tf-preset", "nope", "-o", (dir / "x.png").string()}),
+                     "--tf-preset", "unknown preset");
+  expectOneErrorLine(run({"render", "--demo", "scroll", "--config", write("bad.toml", "[render\nx=").string(),
+                          "-o", (dir / "x.png").string()}),
+                     "bad.toml", "line");
+  expectOneErrorLine(run({"render", "--demo", "scroll", "--config",
+                          write("range.toml", "[render]\nstep_voxels = -1.0\n").string(), "-o",
+                          (dir / "x.png").string()}),
+                     "range.toml", "step_voxels");
+  EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
+}  // namespace

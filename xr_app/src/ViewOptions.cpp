@@ -17,8 +17,12 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o) {
       ->check(CLI::NonNegativeNumber)->group("Rendering");
   cmd.add_option("--back", o.back, "Distance sampled past M_curv along the view ray, mm")
       ->check(CLI::NonNegativeNumber)->group("Rendering");
-  cmd.add_option("--step", o.step, "Marching step in voxels (of the smallest spacing)")
-      ->check(CLI::Range(1e-3, 64.0))->capture_default_str()->group("Rendering");
+  cmd.add_option("--step", o.step, "Marching step in voxels of the smallest spacing (default 0.5)")
+      ->check(CLI::Range(1e-3, 64.0))->group("Rendering");
+  cmd.add_option("--tf-preset", o.tfPreset, "Transfer-function window from config/render.toml")
+      ->group("Rendering");
+  cmd.add_option("--config", o.configFile, "Settings file layered over config/render.toml")
+      ->group("Rendering");
   cmd.add_flag("--context", o.context, "Classical view: the whole volume with M_curv inside")
       ->group("Rendering");
   cmd.add_option("--crop", o.crop, "Classical view crop box x0,y0,z0,x1,y1,z1 (mm)")
@@ -65,18 +69,34 @@ glm::dvec3 vec3(const std::vector<double>& v) { return glm::dvec3(v[0], v[1], v[
 }  // namespace
 
 Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene) {
+  auto config = loadRenderConfig(o.configFile);
+  if (!config.ok()) return config.error();
   ResolvedView r;
   RenderParams& p = r.params;
+  std::optional<TfPreset> preset;
+  if (!o.tfPreset.empty()) {
+    auto it = config->tfPresets.find(o.tfPreset);
+    if (it == config->tfPresets.end()) {
+      std::string known;
+      for (const auto& [name, _] : config->tfPresets) known += (known.empty() ? "" : ", ") + name;
+      return badInput("--tf-preset", "unknown preset '" + o.tfPreset + "'; known: " + known);
+    }
+    preset = it->second;
+  }
   const PhantomMeta* meta = scene.meta ? &*scene.meta : nullptr;
   auto [vmin, vmax] = scene.volume.valueRange();
   double minSpacing = scene.volume.minSpacing();
   p.mode = !o.mode.empty() ? *parseRenderMode(o.mode) : (meta ? meta->mode : RenderMode::Dvr);
-  p.tfMin = o.tfMin.value_or(meta ? meta->tfMin : vmin + 0.25 * (vmax - vmin));
-  p.tfMax = o.tfMax.value_or(meta ? meta->tfMax : vmax);
+  p.tfMin = o.tfMin.value_or(preset ? preset->tfMin
+                                     : meta ? meta->tfMin : vmin + 0.25 * (vmax - vmin));
+  p.tfMax = o.tfMax.value_or(preset ? preset->tfMax : meta ? meta->tfMax : vmax);
   p.iso = o.iso.value_or(meta ? meta->iso : 0.5 * (vmin + vmax));
   if (!(p.tfMax > p.tfMin))
     return badInput("--tf-max", "must be greater than --tf-min (" + std::to_string(p.tfMin) + ")");
-  p.stepVoxels = o.step;
+  p.stepVoxels = o.step.value_or(config->stepVoxels);
+  p.earlyTerminationAlpha = config->earlyTerminationAlpha;
+  p.isoRefinement = config->isoRefinement;
+  p.opacityScale = config->opacityScale;
   p.drawSurface = !o.noSurface;
   r.front = o.front.value_or(meta ? meta->front : 2.0 * minSpacing);
   r.back = o.back.value_or(meta ? meta->back : 2.0 * minSpacing);

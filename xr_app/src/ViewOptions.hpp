@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "Config.hpp"
 #include "SceneInputs.hpp"
 #include "scene/Camera.hpp"
 #include "scene/RenderParams.hpp"
@@ -16,8 +17,9 @@ namespace thinvol::app {
 
 struct ViewOptions {
   std::string mode;
-  std::optional<double> tfMin, tfMax, iso, front, back;
-  double step = 0.5;
+  std::optional<double> tfMin, tfMax, iso, front, back, step;
+  std::string tfPreset;
+  std::optional<std::string> configFile;
   std::string camera = "persp";
   bool fit = false;
   std::string size;
@@ -39,8 +41,9 @@ struct ResolvedView {
   bool context = false;
 };
 
-// Fills in defaults (the demo's meta, else values derived from the data) and
-// checks the combination.
+// Fills in defaults and checks the combination. Precedence: command-line
+// options, then --tf-preset, then the demo's meta.json settings, then
+// config/render.toml (and its overrides), then values derived from the data.
 Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene);
 
 }  // namespace thinvol::app
