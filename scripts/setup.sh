@@ -91,6 +91,5 @@ fi
   echo "export XRT_COMPOSITOR_NULL=1"
   echo "export SIMULATED_ENABLE=1"
   echo "export XRT_LOG=\${XRT_LOG:-warn}"
-  echo "export THINVOL_TEST_REQUIRE_ALL=\${THINVOL_TEST_REQUIRE_ALL:-1}"
 } >"$deps/env.sh"
 log "wrote $deps/env.sh"

@@ -12,8 +12,9 @@ namespace thinvol {
 
 // Calls write(tempPath) and, if it succeeds, moves tempPath over path.
 // The temporary file is removed on failure.
-Result<void> writeFileAtomically(const std::filesystem::path& path,
-                                 const std::function<Result<void>(const std::filesystem::path&)>& write);
+Result<void> writeFileAtomically(
+    const std::filesystem::path& path,
+    const std::function<Result<void>(const std::filesystem::path&)>& write);
 
 // Writes bytes atomically.
 Result<void> writeBytesAtomically(const std::filesystem::path& path, const void* data,

@@ -108,6 +108,16 @@ class InkMask {
   std::vector<Ellipse> ellipses_;
 };
 
+// The value of an inked sheet at flat (u, v), offset w along its normal:
+// the body, plus the ink layer on the front face where the mask has ink,
+// both faded by edge (the sheet's own border ramp).
+inline double inkedSheetValue(const SheetMaterial& mat, const InkMask& ink, double u, double v,
+                              double w, double edge) {
+  double inkLayer = mat.ink(w);
+  double m = inkLayer > 0.0 ? ink.coverage({u, v}) : 0.0;
+  return edge * (mat.bodyValue * mat.body(w) + mat.inkValue * inkLayer * m);
+}
+
 // splitmix64: implementation-independent hashing for noise and layouts.
 std::uint64_t hash64(std::uint64_t x);
 inline double hash01(std::uint64_t x) {
@@ -127,7 +137,6 @@ MeshPair gridMesh(const std::vector<double>& us, const std::vector<double>& vs,
 // in [0, noise), over a few threads (each voxel independent: deterministic).
 void fillVolume(Volume& volume, const std::function<double(const glm::dvec3&)>& value, double noise,
                 std::uint64_t seed);
-
 
 // Suggested settings (meta.json) for a sheet with ink on its front face,
 // rendered in dvr: front/back cover just the sheet and its ink, the window

@@ -61,9 +61,7 @@ Phantom makeDome() {
         glm::dvec2 flat = s > 0.0 ? glm::dvec2(q.x, q.y) * (R * theta / s) : glm::dvec2(0.0);
         double edge = slab(flat.x, -half, half, mat.ramp) * slab(flat.y, -half, half, mat.ramp);
         if (edge <= 0.0) return 0.0;
-        double inkLayer = mat.ink(w);
-        double m = inkLayer > 0.0 ? ink.coverage(flat) : 0.0;
-        return edge * (mat.bodyValue * mat.body(w) + mat.inkValue * inkLayer * m);
+        return inkedSheetValue(mat, ink, flat.x, flat.y, w, edge);
       },
       kNoise, 0xd03eull);
 

@@ -134,9 +134,7 @@ Phantom makePapyrus() {
         glm::dvec2 uw = fold.local(p.x, p.z);
         if (std::abs(uw.y) > mat.reach()) return 0.0;
         double edge = slab(uw.x, 0.0, length, mat.ramp) * slab(p.y, v0, v1, mat.ramp);
-        double inkLayer = mat.ink(uw.y);
-        double m = inkLayer > 0.0 ? ink.coverage({uw.x, p.y}) : 0.0;
-        return edge * (mat.bodyValue * mat.body(uw.y) + mat.inkValue * inkLayer * m);
+        return inkedSheetValue(mat, ink, uw.x, p.y, uw.y, edge);
       },
       kNoise, 0x9a9e705ull);
 

@@ -57,9 +57,7 @@ Phantom makeScroll() {
         ArchimedeanSpiral::Closest c = spiral.closest({p.x, p.y});
         if (std::abs(c.w) > mat.reach()) return 0.0;
         double edge = slab(c.u, 0.0, length, mat.ramp) * slab(p.z, v0, v1, mat.ramp);
-        double inkLayer = mat.ink(c.w);
-        double m = inkLayer > 0.0 ? ink.coverage({c.u, p.z}) : 0.0;
-        return edge * (mat.bodyValue * mat.body(c.w) + mat.inkValue * inkLayer * m);
+        return inkedSheetValue(mat, ink, c.u, p.z, c.w, edge);
       },
       kNoise, 0x5c8011ull);
 

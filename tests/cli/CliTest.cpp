@@ -43,8 +43,8 @@ class Cli : public ::testing::Test {
   fs::path dir;
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir = fs::temp_directory_path() / (std::string("thinvol-cli-") + info->name() + "-" +
-                                       std::to_string(::getpid()));
+    dir = fs::temp_directory_path() /
+          (std::string("thinvol-cli-") + info->name() + "-" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
   }
@@ -130,11 +130,31 @@ TEST_F(Cli, RenderFromFilesEqualsRenderFromDemo) {
   ASSERT_EQ(a.code, 0) << a.err;
   nlohmann::json meta = nlohmann::json::parse(slurp(d / "meta.json"));
   auto num = [&](const char* k) { return std::to_string(meta.at(k).get<double>()); };
-  RunResult b = run({"render", "--cpu", "--volume", (d / "volume.nrrd").string(), "--curved",
-                     (d / "curved.obj").string(), "--flat", (d / "flat.obj").string(), "--fit",
-                     "--size", "160", "--front", num("front"), "--back", num("back"), "--tf-min",
-                     num("tf_min"), "--tf-max", num("tf_max"), "--iso", num("iso"), "--mode",
-                     meta.at("mode").get<std::string>(), "-o", (dir / "b.png").string()});
+  RunResult b = run({"render",
+                     "--cpu",
+                     "--volume",
+                     (d / "volume.nrrd").string(),
+                     "--curved",
+                     (d / "curved.obj").string(),
+                     "--flat",
+                     (d / "flat.obj").string(),
+                     "--fit",
+                     "--size",
+                     "160",
+                     "--front",
+                     num("front"),
+                     "--back",
+                     num("back"),
+                     "--tf-min",
+                     num("tf_min"),
+                     "--tf-max",
+                     num("tf_max"),
+                     "--iso",
+                     num("iso"),
+                     "--mode",
+                     meta.at("mode").get<std::string>(),
+                     "-o",
+                     (dir / "b.png").string()});
   ASSERT_EQ(b.code, 0) << b.err;
   auto ia = thinvol::readPngRGBA(dir / "a.png"), ib = thinvol::readPngRGBA(dir / "b.png");
   ASSERT_TRUE(ia.ok() && ib.ok());
@@ -142,7 +162,8 @@ TEST_F(Cli, RenderFromFilesEqualsRenderFromDemo) {
   ASSERT_EQ(ia->height, ib->height);
   EXPECT_LT(thinvol::compareImages(*ia, *ib).rmse, 1.0);
   // A negative length is rejected before anything is written.
-  RunResult c = run({"render", "--demo", "scroll", "--front", "-1", "-o", (dir / "c.png").string()});
+  RunResult c =
+      run({"render", "--demo", "scroll", "--front", "-1", "-o", (dir / "c.png").string()});
   EXPECT_EQ(c.code, 2);
   EXPECT_FALSE(fs::exists(dir / "c.png"));
 }
@@ -151,8 +172,8 @@ TEST_F(Cli, MalformedVolumes) {
   writeDemo();
   fs::path d = dir / "demo";
   auto check = [&](const fs::path& vol) {
-    return run({"check", "--volume", vol.string(), "--curved", (d / "curved.obj").string(), "--flat",
-                (d / "flat.obj").string()});
+    return run({"check", "--volume", vol.string(), "--curved", (d / "curved.obj").string(),
+                "--flat", (d / "flat.obj").string()});
   };
   expectOneErrorLine(check(write("empty.nrrd", "")), "empty.nrrd", "");
   std::mt19937 rng(5);
@@ -164,15 +185,20 @@ TEST_F(Cli, MalformedVolumes) {
   std::string bomb =
       "NRRD0004\ntype: uint16\ndimension: 3\nsizes: 2048 2048 2048\nencoding: gzip\n\n";
   expectOneErrorLine(check(write("bomb.nrrd", bomb + "xx")), "bomb.nrrd", "");
-  expectOneErrorLine(check(write("trunc.nrrd",
-                                 "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 8 8 8\nencoding: raw\n\n" +
-                                     std::string(100, 'a'))),
-                     "trunc.nrrd", "truncated");
-  expectOneErrorLine(check(write("type.nrrd", "NRRD0004\ntype: foo\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n\n" +
-                                                  std::string(8, 'a'))),
-                     "type.nrrd", "");
-  expectOneErrorLine(check(write("zero.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 0 2\nencoding: raw\n\n")),
-                     "zero.nrrd", "");
+  expectOneErrorLine(
+      check(write("trunc.nrrd",
+                  "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 8 8 8\nencoding: raw\n\n" +
+                      std::string(100, 'a'))),
+      "trunc.nrrd", "truncated");
+  expectOneErrorLine(
+      check(
+          write("type.nrrd", "NRRD0004\ntype: foo\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n\n" +
+                                 std::string(8, 'a'))),
+      "type.nrrd", "");
+  expectOneErrorLine(
+      check(write("zero.nrrd",
+                  "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 0 2\nencoding: raw\n\n")),
+      "zero.nrrd", "");
   expectOneErrorLine(check(dir / "missing.nrrd"), "missing.nrrd", "");
 }
 
@@ -185,12 +211,16 @@ TEST_F(Cli, MalformedMeshes) {
   };
   fs::path flat = d / "flat.obj";
   expectOneErrorLine(check(write("empty.obj", ""), flat), "empty.obj", "");
-  expectOneErrorLine(check(write("nan.obj", "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n"), flat), "nan.obj", "");
-  expectOneErrorLine(check(write("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"), flat), "range.obj", "");
+  expectOneErrorLine(check(write("nan.obj", "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n"), flat),
+                     "nan.obj", "");
+  expectOneErrorLine(check(write("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"), flat),
+                     "range.obj", "");
   // Vertex-count mismatch with the demo's flat mesh.
-  expectOneErrorLine(check(write("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), flat), "", "vert");
+  expectOneErrorLine(check(write("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), flat), "",
+                     "vert");
   // A closed mesh (tetrahedron) for both.
-  fs::path tet = write("tet.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n");
+  fs::path tet =
+      write("tet.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n");
   expectOneErrorLine(check(tet, tet), "tet.obj", "");
   // Collinear flat mesh.
   fs::path c2 = write("c.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
@@ -200,20 +230,25 @@ TEST_F(Cli, MalformedMeshes) {
 
 TEST_F(Cli, RenderWritesPng) {
   fs::path out = dir / "thin.png";
-  RunResult r = run({"render", "--cpu", "--demo", "scroll", "--fit", "--size", "120", "-o", out.string()});
+  RunResult r =
+      run({"render", "--cpu", "--demo", "scroll", "--fit", "--size", "120", "-o", out.string()});
   EXPECT_EQ(r.code, 0) << r.err;
   ASSERT_TRUE(fs::exists(out));
   std::string png = slurp(out);
   EXPECT_EQ(png.substr(1, 3), "PNG");
   fs::path ctx = dir / "context.png";
-  r = run({"render", "--cpu", "--demo", "scroll", "--context", "--size", "64x48", "-o", ctx.string()});
+  r = run(
+      {"render", "--cpu", "--demo", "scroll", "--context", "--size", "64x48", "-o", ctx.string()});
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(fs::exists(ctx));
   // Bad option values: exit 2, no file.
   fs::path bad = dir / "bad.png";
   EXPECT_EQ(run({"render", "--demo", "scroll", "--size", "0x5", "-o", bad.string()}).code, 2);
   EXPECT_EQ(run({"render", "--demo", "scroll", "--fit", "--context", "-o", bad.string()}).code, 2);
-  EXPECT_EQ(run({"render", "--demo", "scroll", "--tf-min", "10", "--tf-max", "5", "-o", bad.string()}).code, 2);
+  EXPECT_EQ(
+      run({"render", "--demo", "scroll", "--tf-min", "10", "--tf-max", "5", "-o", bad.string()})
+          .code,
+      2);
   EXPECT_FALSE(fs::exists(bad));
 }
 
@@ -233,7 +268,8 @@ TEST_F(Cli, DocsListEveryOption) {
       std::string opt = h.out.substr(pos, end - pos);
       pos = end;
       if (opt == "--help") continue;
-      EXPECT_NE(doc.find("`" + opt), std::string::npos) << sub << " " << opt << " missing in docs/cli.md";
+      EXPECT_NE(doc.find("`" + opt), std::string::npos)
+          << sub << " " << opt << " missing in docs/cli.md";
     }
   }
 }
@@ -246,8 +282,8 @@ TEST_F(Cli, ConfigPresetsAndErrors) {
   // A preset from a user config file equals the same window given explicitly.
   fs::path cfg = write("my.toml", "[tf_presets.narrow]\ntf_min = 100.0\ntf_max = 140.0\n");
   fs::path a = dir / "a.png", b = dir / "b.png";
-  RunResult ra = run({"render", "--demo", "scroll", "--fit", "--size", "96", "--config", cfg.string(),
-                      "--tf-preset", "narrow", "-o", a.string()});
+  RunResult ra = run({"render", "--demo", "scroll", "--fit", "--size", "96", "--config",
+                      cfg.string(), "--tf-preset", "narrow", "-o", a.string()});
   ASSERT_EQ(ra.code, 0) << ra.err;
   RunResult rb = run({"render", "--demo", "scroll", "--fit", "--size", "96", "--tf-min", "100",
                       "--tf-max", "140", "-o", b.string()});
@@ -258,11 +294,13 @@ TEST_F(Cli, ConfigPresetsAndErrors) {
                       "-o", (dir / "c.png").string()});
   ASSERT_EQ(rc.code, 0) << rc.err;
   EXPECT_NE(slurp(a), slurp(dir / "c.png"));
-  expectOneErrorLine(run({"render", "--demo", "scroll", "--tf-preset", "nope", "-o", (dir / "x.png").string()}),
-                     "--tf-preset", "unknown preset");
-  expectOneErrorLine(run({"render", "--demo", "scroll", "--config", write("bad.toml", "[render\nx=").string(),
-                          "-o", (dir / "x.png").string()}),
-                     "bad.toml", "line");
+  expectOneErrorLine(
+      run({"render", "--demo", "scroll", "--tf-preset", "nope", "-o", (dir / "x.png").string()}),
+      "--tf-preset", "unknown preset");
+  expectOneErrorLine(
+      run({"render", "--demo", "scroll", "--config", write("bad.toml", "[render\nx=").string(),
+           "-o", (dir / "x.png").string()}),
+      "bad.toml", "line");
   expectOneErrorLine(run({"render", "--demo", "scroll", "--config",
                           write("range.toml", "[render]\nstep_voxels = -1.0\n").string(), "-o",
                           (dir / "x.png").string()}),

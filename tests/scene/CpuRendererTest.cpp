@@ -24,10 +24,10 @@ Volume slabVolume(glm::dvec3 origin = glm::dvec3(0.0)) {
 }
 
 // M_curv: the plane z = 8 mm (index 16) over the volume; M_flat the same in z = 0.
-Shell planeShell(double front, double back, glm::dvec3 offset = glm::dvec3(0.0), double size = 15.5) {
-  MeshPair m = test::gridPair(8, 8, size, size, [&](double u, double v) {
-    return glm::dvec3(u, v, 8.0) + offset;
-  });
+Shell planeShell(double front, double back, glm::dvec3 offset = glm::dvec3(0.0),
+                 double size = 15.5) {
+  MeshPair m = test::gridPair(8, 8, size, size,
+                              [&](double u, double v) { return glm::dvec3(u, v, 8.0) + offset; });
   for (auto& p : m.flat) p += glm::dvec3(offset.x, offset.y, 0.0);
   return Shell::build(m, front, back);
 }
@@ -150,10 +150,9 @@ TEST(CpuRenderer, OpacityCorrectionMakesStepIrrelevant) {
         v.setVoxel(i, j, k, 255.0 * std::exp(-r2 / 60.0));
       }
   v.updateStatistics();
-  Shell s = Shell::build(test::gridPair(8, 8, 31.0, 31.0, [](double x, double y) {
-                           return glm::dvec3(x, y, 16.0);
-                         }),
-                         8.0, 8.0);
+  Shell s = Shell::build(
+      test::gridPair(8, 8, 31.0, 31.0, [](double x, double y) { return glm::dvec3(x, y, 16.0); }),
+      8.0, 8.0);
   RenderParams p;
   p.tfMin = 20;
   p.tfMax = 255;

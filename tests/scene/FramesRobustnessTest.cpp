@@ -15,7 +15,9 @@ namespace {
 using test::Diagonal;
 using test::gridPair;
 
-bool finite(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(const glm::dvec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 void expectValidFrames(const Shell& s) {
   for (std::size_t v = 0; v < s.frames.size(); ++v) {
@@ -28,7 +30,9 @@ void expectValidFrames(const Shell& s) {
   }
 }
 
-glm::dvec3 plane(double u, double v) { return {u, v, 0.0}; }
+glm::dvec3 plane(double u, double v) {
+  return {u, v, 0.0};
+}
 
 TEST(FramesRobustness, ZeroAreaFaceAndIsolatedNormal) {
   // Forward diagonals: the corner (n, 0) belongs to one face only. Collapsing
@@ -83,7 +87,8 @@ TEST(FramesRobustness, TangentAlongNormal) {
   Shell flat = Shell::build(gridPair(3, 3, 1.0, 1.0, plane), 1, 1, tol);
   expectValidFrames(flat);
   EXPECT_EQ(flat.fallbacks[Fallback::TangentAlongNormal], flat.vertexCount());
-  for (const Frame& f : flat.frames) EXPECT_NEAR(glm::length(f.x - glm::dvec3(1, 0, 0)), 0.0, 1e-12);
+  for (const Frame& f : flat.frames)
+    EXPECT_NEAR(glm::length(f.x - glm::dvec3(1, 0, 0)), 0.0, 1e-12);
 }
 
 TEST(FramesRobustness, FoldNormalFallsBackToFaceNormal) {
@@ -123,8 +128,9 @@ TEST(FramesRobustness, InterpolatedTangentAlongNormal) {
 
 TEST(FramesRobustness, BoundaryVertexWithTwoNeighbours) {
   // Backward diagonals: the corner (0, 0) has exactly two neighbours.
-  MeshPair m = gridPair(4, 4, 1.0, 1.0, [](double u, double v) { return glm::dvec3(u, v, 0.2 * u * v); },
-                        Diagonal::Backward);
+  MeshPair m = gridPair(
+      4, 4, 1.0, 1.0, [](double u, double v) { return glm::dvec3(u, v, 0.2 * u * v); },
+      Diagonal::Backward);
   Shell s = Shell::build(m, 1, 1);
   ASSERT_EQ(s.adjacency.ringSize(0), 2u);
   expectValidFrames(s);
@@ -132,10 +138,10 @@ TEST(FramesRobustness, BoundaryVertexWithTwoNeighbours) {
 }
 
 TEST(FramesRobustness, GrazingRaysStayUnit) {
-  Shell s = Shell::build(gridPair(6, 6, 1.0, 1.0, [](double u, double v) {
-                           return glm::dvec3(u, v, 0.3 * std::sin(3 * u));
-                         }),
-                         1, 1);
+  Shell s = Shell::build(
+      gridPair(6, 6, 1.0, 1.0,
+               [](double u, double v) { return glm::dvec3(u, v, 0.3 * std::sin(3 * u)); }),
+      1, 1);
   for (double deg : {80.0, 89.0, 89.9, 89.999}) {
     double a = glm::radians(deg);
     glm::dvec3 rbar(std::sin(a), 0.0, -std::cos(a));
@@ -176,15 +182,17 @@ TEST(FramesRobustness, RandomFoldsStayFinite) {
     MeshPair m = gridPair(5, 5, 1.0, 1.0, plane, Diagonal::Alternating);
     double amp = trial < 100 ? 0.2 : 2.0;  // mild noise, then crumpled sheets with folds
     for (auto& p : m.curved) p += amp * glm::dvec3(uni(rng), uni(rng), uni(rng));
-    if (trial % 7 == 0) m.curved[7] = m.curved[8];   // a zero-area face
-    if (trial % 11 == 0) m.curved[12] = m.curved[6]; // another coincidence
+    if (trial % 7 == 0) m.curved[7] = m.curved[8];    // a zero-area face
+    if (trial % 11 == 0) m.curved[12] = m.curved[6];  // another coincidence
     Shell s = Shell::build(m, 1, 1);
     expectValidFrames(s);
     for (std::uint32_t f = 0; f < m.faces.size(); ++f) {
       const Face& face = m.faces[f];
-      for (glm::dvec3 w : {glm::dvec3(1.0 / 3), glm::dvec3(0.5, 0.5, 0.0), glm::dvec3(0.1, 0.1, 0.8)}) {
+      for (glm::dvec3 w :
+           {glm::dvec3(1.0 / 3), glm::dvec3(0.5, 0.5, 0.0), glm::dvec3(0.1, 0.1, 0.8)}) {
         glm::dvec3 fn = faceNormal(m.curved[face[0]], m.curved[face[1]], m.curved[face[2]]);
-        Frame cp = interpolateFrame(s.frames[face[0]], s.frames[face[1]], s.frames[face[2]], w, fn, nullptr);
+        Frame cp = interpolateFrame(s.frames[face[0]], s.frames[face[1]], s.frames[face[2]], w, fn,
+                                    nullptr);
         glm::dvec3 r = transformRay(cp, glm::normalize(glm::dvec3(0.3, -0.2, -1.0)));
         ASSERT_TRUE(finite(r)) << "trial " << trial;
         ASSERT_NEAR(glm::length(r), 1.0, 1e-9);

@@ -22,9 +22,11 @@ glm::dvec3 bumpy(double u, double v) {
 }
 
 // The frame at a point inside face f with barycentrics w (what a fragment sees).
-Frame frameAt(const Shell& s, std::uint32_t f, const glm::dvec3& w, FallbackCounts* counts = nullptr) {
+Frame frameAt(const Shell& s, std::uint32_t f, const glm::dvec3& w,
+              FallbackCounts* counts = nullptr) {
   const Face& face = s.mesh.faces[f];
-  glm::dvec3 fn = faceNormal(s.mesh.curved[face[0]], s.mesh.curved[face[1]], s.mesh.curved[face[2]]);
+  glm::dvec3 fn =
+      faceNormal(s.mesh.curved[face[0]], s.mesh.curved[face[1]], s.mesh.curved[face[2]]);
   return interpolateFrame(s.frames[face[0]], s.frames[face[1]], s.frames[face[2]], w, fn, counts);
 }
 
@@ -41,8 +43,9 @@ TEST(Frames, OrthonormalRightHanded) {
 
 TEST(Frames, FlatIdentityGivesIdentityFrames) {
   // M_curv == M_flat: every C_v is the world basis and r = r̄ (Eq. (7)).
-  Shell s = Shell::build(gridPair(8, 8, 1.0, 1.0, [](double u, double v) { return glm::dvec3(u, v, 0); },
-                                  Diagonal::Alternating),
+  Shell s = Shell::build(gridPair(
+                             8, 8, 1.0, 1.0, [](double u, double v) { return glm::dvec3(u, v, 0); },
+                             Diagonal::Alternating),
                          1, 1);
   for (const Frame& f : s.frames) {
     EXPECT_NEAR(glm::length(f.x - glm::dvec3(1, 0, 0)), 0.0, 1e-12);
@@ -72,7 +75,8 @@ TEST(Frames, InvariantUnderRigidMotions) {
       double a = uni(rng), b = uni(rng) * (1 - a);
       glm::dvec3 w(a, b, 1 - a - b);
       glm::dvec3 rbar = glm::normalize(glm::dvec3(uni(rng) - 0.5, uni(rng) - 0.5, -1.0));
-      glm::dvec3 r0 = transformRay(frameAt(s0, f, w), rbar), r1 = transformRay(frameAt(s1, f, w), rbar);
+      glm::dvec3 r0 = transformRay(frameAt(s0, f, w), rbar),
+                 r1 = transformRay(frameAt(s1, f, w), rbar);
       worst = std::max(worst, glm::length(R * r0 - r1));
     }
   }
@@ -106,9 +110,11 @@ double cylinderRayError(int n) {
     for (int k = 0; k < 4; ++k) {
       double a = uni(rng), b = uni(rng) * (1 - a);
       glm::dvec3 w(a, b, 1 - a - b);
-      glm::dvec3 pbar = w.x * s.mesh.flat[face[0]] + w.y * s.mesh.flat[face[1]] + w.z * s.mesh.flat[face[2]];
+      glm::dvec3 pbar =
+          w.x * s.mesh.flat[face[0]] + w.y * s.mesh.flat[face[1]] + w.z * s.mesh.flat[face[2]];
       // Interior only: boundary rings are one-sided and converge at first order.
-      if (pbar.x < 0.25 * lu || pbar.x > 0.75 * lu || pbar.y < 0.25 * lv || pbar.y > 0.75 * lv) continue;
+      if (pbar.x < 0.25 * lu || pbar.x > 0.75 * lu || pbar.y < 0.25 * lv || pbar.y > 0.75 * lv)
+        continue;
       glm::dvec3 rbar = glm::normalize(glm::dvec3(uni(rng) - 0.5, uni(rng) - 0.5, -1.0));
       glm::dvec3 r = transformRay(frameAt(s, f, w), rbar);
       glm::dvec3 exact = transformRay(cylinderFrame(pbar.x), rbar);
@@ -152,7 +158,8 @@ std::vector<Frame> singleFaceFrames(const Shell& s) {
     glm::dvec2 a(s.mesh.flat[f[0]]), b(s.mesh.flat[f[1]]), c(s.mesh.flat[f[2]]);
     glm::dvec2 u = b - a, w = c - a;
     double det = u.x * w.y - u.y * w.x;
-    glm::dvec3 eu = s.mesh.curved[f[1]] - s.mesh.curved[f[0]], ew = s.mesh.curved[f[2]] - s.mesh.curved[f[0]];
+    glm::dvec3 eu = s.mesh.curved[f[1]] - s.mesh.curved[f[0]],
+               ew = s.mesh.curved[f[2]] - s.mesh.curved[f[0]];
     glm::dvec3 jx = eu * (w.y / det) + ew * (-u.y / det);
     Frame fr;
     fr.n = s.normals[v];

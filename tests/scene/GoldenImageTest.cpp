@@ -70,7 +70,8 @@ TEST_P(GoldenImages, ThinViewEveryMode) {
   shell.flatBounds(lo, hi);
   const int w = 160;
   Camera cam = Camera::fit(lo, hi, w, Camera::fitHeight(lo, hi, w));
-  for (RenderMode m : {RenderMode::Dvr, RenderMode::Iso, RenderMode::IsoDistance, RenderMode::Mip}) {
+  for (RenderMode m :
+       {RenderMode::Dvr, RenderMode::Iso, RenderMode::IsoDistance, RenderMode::Mip}) {
     RenderParams p;
     p.mode = m;
     p.tfMin = ph.meta.tfMin;

@@ -27,7 +27,8 @@ inline MeshPair gridPair(int nu, int nv, double lu, double lv,
   for (int j = 0; j < nv; ++j)
     for (int i = 0; i < nu; ++i) {
       std::uint32_t a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
-      bool forward = diag == Diagonal::Forward || (diag == Diagonal::Alternating && (i + j) % 2 == 0);
+      bool forward =
+          diag == Diagonal::Forward || (diag == Diagonal::Alternating && (i + j) % 2 == 0);
       if (forward) {
         m.faces.push_back({a, b, c});
         m.faces.push_back({a, c, d});

@@ -13,7 +13,8 @@ CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g) {
     double front = 1.0, back = 1.0;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand("check", "Validate a volume and mesh pair and print a summary");
+  CLI::App* cmd =
+      app.add_subcommand("check", "Validate a volume and mesh pair and print a summary");
   addSceneInputOptions(*cmd, o->inputs);
   return [o, &g]() -> Result<int> {
     auto scene = loadScene(o->inputs);
@@ -30,8 +31,9 @@ CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g) {
     std::printf("  value range  %g .. %g\n", vmin, vmax);
     MeshTopology topo = analyseTopology(scene->mesh.curved.size(), scene->mesh.faces);
     std::printf("meshes %s, %s\n", scene->curvedName.c_str(), scene->flatName.c_str());
-    std::printf("  vertices     %zu\n  faces        %zu\n  boundary loops %zu\n  euler char   %ld\n",
-                topo.vertices, topo.faces, topo.boundaryLoops, topo.eulerCharacteristic);
+    std::printf(
+        "  vertices     %zu\n  faces        %zu\n  boundary loops %zu\n  euler char   %ld\n",
+        topo.vertices, topo.faces, topo.boundaryLoops, topo.eulerCharacteristic);
     Shell shell = Shell::build(std::move(scene->mesh), o->front, o->back);
     std::printf("frame fallbacks (%llu in all)\n",
                 static_cast<unsigned long long>(shell.fallbacks.total()));
@@ -50,18 +52,21 @@ CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g) {
       vhi = glm::max(vhi, p);
     }
     glm::dvec3 ilo = glm::max(mlo, vlo), ihi = glm::min(mhi, vhi);
-    glm::dvec3 ext = glm::max(ihi - ilo, glm::dvec3(0.0)), mext = glm::max(mhi - mlo, glm::dvec3(1e-30));
+    glm::dvec3 ext = glm::max(ihi - ilo, glm::dvec3(0.0)),
+               mext = glm::max(mhi - mlo, glm::dvec3(1e-30));
     // Fraction of the mesh box inside the volume box, per axis product (flat axes count as 1).
     double frac = 1.0;
     for (int a = 0; a < 3; ++a)
-      frac *= (mhi[a] - mlo[a]) > 1e-12 ? ext[a] / mext[a] : ((mlo[a] >= vlo[a] && mlo[a] <= vhi[a]) ? 1.0 : 0.0);
+      frac *= (mhi[a] - mlo[a]) > 1e-12 ? ext[a] / mext[a]
+                                        : ((mlo[a] >= vlo[a] && mlo[a] <= vhi[a]) ? 1.0 : 0.0);
     std::printf("overlap\n  M_curv box   [%g, %g, %g] .. [%g, %g, %g] mm\n", mlo.x, mlo.y, mlo.z,
                 mhi.x, mhi.y, mhi.z);
-    std::printf("  volume box   [%g, %g, %g] .. [%g, %g, %g] mm\n", vlo.x, vlo.y, vlo.z, vhi.x, vhi.y,
-                vhi.z);
+    std::printf("  volume box   [%g, %g, %g] .. [%g, %g, %g] mm\n", vlo.x, vlo.y, vlo.z, vhi.x,
+                vhi.y, vhi.z);
     std::printf("  inside       %.1f%% of the M_curv box\n", 100.0 * frac);
     if (frac <= 0.0)
-      return badInput(scene->curvedName, "M_curv lies entirely outside the volume (check --mesh-units)");
+      return badInput(scene->curvedName,
+                      "M_curv lies entirely outside the volume (check --mesh-units)");
     if (frac < 0.999 && !g.quiet)
       std::fprintf(stderr, "warning: part of M_curv lies outside the volume\n");
     return 0;

@@ -18,8 +18,9 @@ int reportError(const Error& e) {
 }  // namespace
 
 int runCli(int argc, char** argv) {
-  CLI::App app{"thinvol: thin-volume visualization on curved domains (Herter et al. 2021).\n"
-               "Without a subcommand, runs the main job on the built-in demo."};
+  CLI::App app{
+      "thinvol: thin-volume visualization on curved domains (Herter et al. 2021).\n"
+      "Without a subcommand, runs the main job on the built-in demo."};
   app.set_version_flag("--version", std::string("thinvol ") + THINVOL_VERSION);
   GlobalOptions g;
   app.add_flag("-v,--verbose", g.verbose, "More output");
@@ -27,7 +28,9 @@ int runCli(int argc, char** argv) {
   app.require_subcommand(0, 1);
   app.fallthrough();
   std::vector<std::pair<CLI::App*, CommandRun>> commands;
-  auto add = [&](CommandRun run) { commands.emplace_back(app.get_subcommands({}).back(), std::move(run)); };
+  auto add = [&](CommandRun run) {
+    commands.emplace_back(app.get_subcommands({}).back(), std::move(run));
+  };
   add(addRenderCommand(app, g));
   add(addDemoCommand(app, g));
   add(addCheckCommand(app, g));

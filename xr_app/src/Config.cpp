@@ -24,8 +24,8 @@ Result<void> overlay(const fs::path& file, RenderConfig& c) {
     if (!n) return {};
     auto v = n.value<double>();
     if (!v || !(*v >= lo && *v <= hi))
-      return badInput(file.string(), std::string(key) + " must be a number in [" + std::to_string(lo) +
-                                         ", " + std::to_string(hi) + "]");
+      return badInput(file.string(), std::string(key) + " must be a number in [" +
+                                         std::to_string(lo) + ", " + std::to_string(hi) + "]");
     out = *v;
     return {};
   };

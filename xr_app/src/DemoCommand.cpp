@@ -19,7 +19,8 @@ CommandRun addDemoCommand(CLI::App& app, const GlobalOptions& g) {
     auto phantom = makePhantom(o->name);
     if (!phantom.ok()) return phantom.error();
     TV_TRY(writePhantom(*phantom, o->out));
-    if (!g.quiet) std::fprintf(stderr, "wrote phantom '%s' to %s\n", o->name.c_str(), o->out.c_str());
+    if (!g.quiet)
+      std::fprintf(stderr, "wrote phantom '%s' to %s\n", o->name.c_str(), o->out.c_str());
     return 0;
   };
 }

@@ -8,10 +8,15 @@
 namespace thinvol::app {
 
 Progress::Progress(std::string label, bool quiet)
-    : label_(std::move(label)), quiet_(quiet), tty_(::isatty(STDERR_FILENO) == 1),
-      start_(Clock::now()), lastDraw_(start_) {}
+    : label_(std::move(label)),
+      quiet_(quiet),
+      tty_(::isatty(STDERR_FILENO) == 1),
+      start_(Clock::now()),
+      lastDraw_(start_) {}
 
-Progress::~Progress() { finish(); }
+Progress::~Progress() {
+  finish();
+}
 
 void Progress::update(double fraction) {
   if (quiet_ || finished_) return;

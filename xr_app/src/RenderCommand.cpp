@@ -33,10 +33,11 @@ Result<int> renderToFile(LoadedScene& scene, const ResolvedView& view, const std
   ro.progress = [&](double f) { progress.update(f); };
   CpuRenderStats stats;
   auto t0 = std::chrono::steady_clock::now();
-  ImageRGBA image = view.context
-                        ? renderClassicalCpu(scene.volume, &shell, view.camera, view.params, ro, &stats)
-                        : renderThinCpu(scene.volume, shell, view.camera, view.params, ro, &stats);
-  double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  ImageRGBA image =
+      view.context ? renderClassicalCpu(scene.volume, &shell, view.camera, view.params, ro, &stats)
+                   : renderThinCpu(scene.volume, shell, view.camera, view.params, ro, &stats);
+  double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   progress.finish();
   // rgb is premultiplied, i.e. already composited over black: opaque output
   // only sets alpha, for viewers that show transparency as white.
@@ -49,7 +50,8 @@ Result<int> renderToFile(LoadedScene& scene, const ResolvedView& view, const std
   if (stats.nonFinite > 0)
     std::fprintf(stderr, "warning: %llu pixels were non-finite and written as transparent\n",
                  static_cast<unsigned long long>(stats.nonFinite));
-  if (!g.quiet) std::fprintf(stderr, "wrote %s (%d x %d)\n", out.c_str(), image.width, image.height);
+  if (!g.quiet)
+    std::fprintf(stderr, "wrote %s (%d x %d)\n", out.c_str(), image.width, image.height);
   return 0;
 }
 
@@ -64,8 +66,10 @@ CommandRun addRenderCommand(CLI::App& app, const GlobalOptions& g) {
   cmd->add_flag("--cpu", o->cpu,
                 "Use the double-precision CPU reference renderer (currently the only renderer)");
   cmd->add_flag("--timing", o->timing, "Print the render time");
-  cmd->add_flag("--opaque", o->opaque, "Write the image composited over black, without transparency");
-  cmd->add_option("--threads", o->threads, "CPU threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--opaque", o->opaque,
+                "Write the image composited over black, without transparency");
+  cmd->add_option("--threads", o->threads, "CPU threads (0: all cores)")
+      ->check(CLI::NonNegativeNumber);
   return [o, &g]() -> Result<int> {
     auto scene = loadScene(o->inputs);
     if (!scene.ok()) return scene.error();

@@ -12,21 +12,25 @@ void addSceneInputOptions(CLI::App& cmd, SceneInputOptions& o) {
                  "Volume file or folder (NRRD, NIfTI, MetaImage, TIFF, DICOM, raw)")
       ->group("Data");
   cmd.add_option("--curved", o.curved, "M_curv mesh (OBJ, PLY, OFF, STL)")->group("Data");
-  cmd.add_option("--flat", o.flat, "M_flat mesh, same vertices and faces as M_curv")
-      ->group("Data");
-  cmd.add_flag("--flat-from-uv", o.flatFromUV, "Take M_flat from the OBJ texture coordinates of --curved")
+  cmd.add_option("--flat", o.flat, "M_flat mesh, same vertices and faces as M_curv")->group("Data");
+  cmd.add_flag("--flat-from-uv", o.flatFromUV,
+               "Take M_flat from the OBJ texture coordinates of --curved")
       ->group("Data");
   cmd.add_option("--mesh-units", o.meshUnits, "Units of M_curv coordinates")
       ->check(CLI::IsMember({"physical", "voxel"}))
       ->default_str("physical")
       ->group("Data");
-  cmd.add_option("--dims", o.dims, "Raw volume: dimensions X,Y,Z")->delimiter(',')->expected(3)
+  cmd.add_option("--dims", o.dims, "Raw volume: dimensions X,Y,Z")
+      ->delimiter(',')
+      ->expected(3)
       ->group("Raw volume");
   cmd.add_option("--type", o.type, "Raw volume: voxel type")
       ->check(CLI::IsMember({"uint8", "int16", "uint16", "float32"}))
       ->group("Raw volume");
   cmd.add_option("--spacing", o.spacing, "Raw volume: voxel spacing X,Y,Z in mm")
-      ->delimiter(',')->expected(3)->group("Raw volume");
+      ->delimiter(',')
+      ->expected(3)
+      ->group("Raw volume");
   cmd.add_option("--raw-header-bytes", o.rawHeaderBytes, "Raw volume: bytes to skip")
       ->group("Raw volume");
   cmd.add_flag("--big-endian", o.bigEndian, "Raw volume: big-endian voxels")->group("Raw volume");
@@ -50,8 +54,8 @@ Result<VolumeLoadOptions> volumeOptions(const SceneInputOptions& o) {
       return badInput("--dims", "a raw volume needs --dims X,Y,Z and --type");
     RawVolumeSpec raw;
     raw.dims = glm::ivec3(o.dims[0], o.dims[1], o.dims[2]);
-    raw.type = o.type == "uint8"   ? VoxelType::U8
-               : o.type == "int16" ? VoxelType::I16
+    raw.type = o.type == "uint8"    ? VoxelType::U8
+               : o.type == "int16"  ? VoxelType::I16
                : o.type == "uint16" ? VoxelType::U16
                                     : VoxelType::F32;
     if (o.spacing.size() == 3) raw.spacing = glm::dvec3(o.spacing[0], o.spacing[1], o.spacing[2]);

@@ -9,16 +9,22 @@ namespace thinvol::app {
 
 void addViewOptions(CLI::App& cmd, ViewOptions& o) {
   cmd.add_option("--mode", o.mode, "dvr, iso, iso-distance or mip (default: the demo's, else dvr)")
-      ->check(CLI::IsMember({"dvr", "iso", "iso-distance", "mip"}))->group("Rendering");
-  cmd.add_option("--tf-min", o.tfMin, "Transfer-function window start (data units)")->group("Rendering");
-  cmd.add_option("--tf-max", o.tfMax, "Transfer-function window end (data units)")->group("Rendering");
+      ->check(CLI::IsMember({"dvr", "iso", "iso-distance", "mip"}))
+      ->group("Rendering");
+  cmd.add_option("--tf-min", o.tfMin, "Transfer-function window start (data units)")
+      ->group("Rendering");
+  cmd.add_option("--tf-max", o.tfMax, "Transfer-function window end (data units)")
+      ->group("Rendering");
   cmd.add_option("--iso", o.iso, "Iso value for iso and iso-distance")->group("Rendering");
   cmd.add_option("--front", o.front, "Distance sampled before M_curv along the view ray, mm")
-      ->check(CLI::NonNegativeNumber)->group("Rendering");
+      ->check(CLI::NonNegativeNumber)
+      ->group("Rendering");
   cmd.add_option("--back", o.back, "Distance sampled past M_curv along the view ray, mm")
-      ->check(CLI::NonNegativeNumber)->group("Rendering");
+      ->check(CLI::NonNegativeNumber)
+      ->group("Rendering");
   cmd.add_option("--step", o.step, "Marching step in voxels of the smallest spacing (default 0.5)")
-      ->check(CLI::Range(1e-3, 64.0))->group("Rendering");
+      ->check(CLI::Range(1e-3, 64.0))
+      ->group("Rendering");
   cmd.add_option("--tf-preset", o.tfPreset, "Transfer-function window from config/render.toml")
       ->group("Rendering");
   cmd.add_option("--config", o.configFile, "Settings file layered over config/render.toml")
@@ -26,22 +32,40 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o) {
   cmd.add_flag("--context", o.context, "Classical view: the whole volume with M_curv inside")
       ->group("Rendering");
   cmd.add_option("--crop", o.crop, "Classical view crop box x0,y0,z0,x1,y1,z1 (mm)")
-      ->delimiter(',')->expected(6)->group("Rendering");
-  cmd.add_flag("--no-surface", o.noSurface, "Classical view: do not draw M_curv")->group("Rendering");
+      ->delimiter(',')
+      ->expected(6)
+      ->group("Rendering");
+  cmd.add_flag("--no-surface", o.noSurface, "Classical view: do not draw M_curv")
+      ->group("Rendering");
   cmd.add_option("--camera", o.camera, "persp or ortho")
-      ->check(CLI::IsMember({"persp", "ortho"}))->capture_default_str()->group("Camera");
-  cmd.add_flag("--fit", o.fit, "Orthographic view along -z framed exactly on M_flat")->group("Camera");
+      ->check(CLI::IsMember({"persp", "ortho"}))
+      ->capture_default_str()
+      ->group("Camera");
+  cmd.add_flag("--fit", o.fit, "Orthographic view along -z framed exactly on M_flat")
+      ->group("Camera");
   cmd.add_option("--size", o.size, "Image size WxH (with --fit, W alone keeps the aspect)")
       ->group("Camera");
-  cmd.add_option("--eye", o.eye, "Camera position x,y,z")->delimiter(',')->expected(3)->group("Camera");
-  cmd.add_option("--target", o.target, "Camera target x,y,z")->delimiter(',')->expected(3)
+  cmd.add_option("--eye", o.eye, "Camera position x,y,z")
+      ->delimiter(',')
+      ->expected(3)
       ->group("Camera");
-  cmd.add_option("--up", o.up, "Camera up vector x,y,z")->delimiter(',')->expected(3)->group("Camera");
+  cmd.add_option("--target", o.target, "Camera target x,y,z")
+      ->delimiter(',')
+      ->expected(3)
+      ->group("Camera");
+  cmd.add_option("--up", o.up, "Camera up vector x,y,z")
+      ->delimiter(',')
+      ->expected(3)
+      ->group("Camera");
   cmd.add_option("--fov", o.fov, "Vertical field of view in degrees (persp)")
-      ->check(CLI::Range(1.0, 170.0))->capture_default_str()->group("Camera");
+      ->check(CLI::Range(1.0, 170.0))
+      ->capture_default_str()
+      ->group("Camera");
   cmd.add_option("--ortho-height", o.orthoHeight, "Height of the framed extent in mm (ortho)")
-      ->check(CLI::PositiveNumber)->group("Camera");
-  cmd.add_flag("--backface", o.backface, "Thin view from -z: the inside of the sheet")->group("Camera");
+      ->check(CLI::PositiveNumber)
+      ->group("Camera");
+  cmd.add_flag("--backface", o.backface, "Thin view from -z: the inside of the sheet")
+      ->group("Camera");
 }
 
 namespace {
@@ -64,7 +88,9 @@ bool parseSize(const std::string& s, int& w, int& h) {
   }
 }
 
-glm::dvec3 vec3(const std::vector<double>& v) { return glm::dvec3(v[0], v[1], v[2]); }
+glm::dvec3 vec3(const std::vector<double>& v) {
+  return glm::dvec3(v[0], v[1], v[2]);
+}
 
 }  // namespace
 
@@ -88,7 +114,8 @@ Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene)
   double minSpacing = scene.volume.minSpacing();
   p.mode = !o.mode.empty() ? *parseRenderMode(o.mode) : (meta ? meta->mode : RenderMode::Dvr);
   p.tfMin = o.tfMin.value_or(preset ? preset->tfMin
-                                     : meta ? meta->tfMin : vmin + 0.25 * (vmax - vmin));
+                             : meta ? meta->tfMin
+                                    : vmin + 0.25 * (vmax - vmin));
   p.tfMax = o.tfMax.value_or(preset ? preset->tfMax : meta ? meta->tfMax : vmax);
   p.iso = o.iso.value_or(meta ? meta->iso : 0.5 * (vmin + vmax));
   if (!(p.tfMax > p.tfMin))
@@ -151,7 +178,8 @@ Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene)
     double radius = 0.5 * glm::length(b - a);
     double dist = radius / std::sin(0.5 * glm::radians(o.fov)) * 1.05;
     c.target = o.target.empty() ? centre : vec3(o.target);
-    c.eye = o.eye.empty() ? centre + dist * glm::normalize(glm::dvec3(0.55, -1.0, 0.45)) : vec3(o.eye);
+    c.eye =
+        o.eye.empty() ? centre + dist * glm::normalize(glm::dvec3(0.55, -1.0, 0.45)) : vec3(o.eye);
     c.up = o.up.empty() ? glm::dvec3(0, 0, 1) : vec3(o.up);
     c.orthoHeight = o.orthoHeight.value_or(2.2 * radius);
   }

@@ -16,7 +16,7 @@ struct Camera {
   Kind kind = Kind::Perspective;
   int width = 512, height = 512;
   glm::dvec3 eye{0, 0, 1}, target{0, 0, 0}, up{0, 1, 0};
-  double fovYDegrees = 40.0;           // perspective
+  double fovYDegrees = 40.0;               // perspective
   double orthoWidth = 1, orthoHeight = 1;  // orthographic: the framed extent
 
   // The ray through the centre of pixel (i, j), row 0 at the top.

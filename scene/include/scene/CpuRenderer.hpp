@@ -14,10 +14,10 @@
 namespace thinvol {
 
 struct CpuRenderStats {
-  std::uint64_t raysHit = 0;     // pixels whose ray met M_flat (thin) / the box (classical)
-  std::uint64_t samples = 0;     // volume samples taken
-  std::uint64_t nonFinite = 0;   // pixels that would have been NaN/Inf (set to 0); must stay 0
-  FallbackCounts fallbacks;      // per-fragment frame fallbacks
+  std::uint64_t raysHit = 0;    // pixels whose ray met M_flat (thin) / the box (classical)
+  std::uint64_t samples = 0;    // volume samples taken
+  std::uint64_t nonFinite = 0;  // pixels that would have been NaN/Inf (set to 0); must stay 0
+  FallbackCounts fallbacks;     // per-fragment frame fallbacks
 };
 
 struct CpuRenderOptions {

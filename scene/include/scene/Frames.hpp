@@ -61,9 +61,9 @@ class Adjacency {
 
 // Relative thresholds of the robustness policy.
 struct FrameTolerances {
-  double degenerateArea = 1e-12;   // face area / (longest edge)^2 below this: zero area
-  double singularFrame = 1e-8;     // det(S) / (trace(S)/2)^2 below this: collinear ring
-  double parallelTangent = 1e-6;   // |x'| / |x̂| below this: x̂ parallel to n
+  double degenerateArea = 1e-12;  // face area / (longest edge)^2 below this: zero area
+  double singularFrame = 1e-8;    // det(S) / (trace(S)/2)^2 below this: collinear ring
+  double parallelTangent = 1e-6;  // |x'| / |x̂| below this: x̂ parallel to n
   double zeroNormal = 1e-3;       // |interpolated n| below this: fold fallback
 };
 

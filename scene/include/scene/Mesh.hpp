@@ -24,15 +24,24 @@ struct RawMesh {
   std::vector<glm::dvec2> uv;  // per vertex; empty when the file has none
 };
 
-// Reads OBJ, PLY, OFF or STL through OpenMesh's readers, keeping every face
-// as written (also those OpenMesh's own mesh would reject, so that validation
-// can name the problem). Faces with more than three vertices are fanned.
-// With wantUV, OBJ texture coordinates are returned per vertex (an error if a
-// vertex has two different UVs or none).
+// Reads OBJ, PLY, OFF or STL with OpenMesh's readers only, keeping every face
+// as the reader delivers it (also those OpenMesh's own mesh would reject, so
+// that validation can name the problem); OpenMesh's OBJ reader drops repeated
+// indices within a face. Faces with more than three vertices are fanned.
+// With wantUV, OBJ (vt) or PLY (u, v) texture coordinates are returned per
+// vertex (an error if a vertex has two different UVs or none).
+// Coordinates come through OpenMesh as float (about 1e-7 relative).
+// STL has no vertex indices: OpenMesh merges corners by position, vertices
+// are numbered by first use; a facet whose corners merge is dropped (an error
+// for binary STL, where the file size shows it).
+// Messages count vertices and faces from 0, except that an OBJ index is
+// shown as written.
 Result<RawMesh> readMesh(const std::filesystem::path& path, bool wantUV = false);
 
-// Writes positions and faces (and per-vertex UVs, OBJ only) through OpenMesh;
-// the format follows the extension. Atomic (temp + rename).
+// Writes positions and faces (and per-vertex UVs, OBJ or PLY) through
+// OpenMesh; the format follows the extension. Atomic (temp + rename).
+// OpenMesh 9's writers store float precision (about 1e-7 relative); PLY and
+// STL are written binary, OBJ and OFF as text.
 Result<void> writeMesh(const std::filesystem::path& path, const std::vector<glm::dvec3>& positions,
                        const std::vector<Face>& faces, const std::vector<glm::dvec2>* uv = nullptr);
 
@@ -40,11 +49,13 @@ Result<void> writeMesh(const std::filesystem::path& path, const std::vector<glm:
 struct MeshTopology {
   std::size_t vertices = 0, edges = 0, faces = 0;
   std::size_t boundaryLoops = 0;
-  std::size_t nonManifoldEdges = 0;     // edges used by more than two faces
+  std::size_t nonManifoldEdges = 0;     // used by > 2 faces, or twice in one direction
   std::size_t nonManifoldVertices = 0;  // vertices whose fan is not one disc/half-disc
   std::size_t isolatedVertices = 0;     // vertices used by no face
   long eulerCharacteristic = 0;         // V - E + F
 };
+// Faces with an index out of range or a repeated index are left out of all
+// counts. Boundary loops that touch at a vertex count as one.
 MeshTopology analyseTopology(std::size_t vertexCount, const std::vector<Face>& faces);
 
 enum class MeshUnits { Physical, Voxel };

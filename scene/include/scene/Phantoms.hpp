@@ -34,8 +34,8 @@ struct PhantomMeta {
 struct Phantom {
   std::string name;
   Volume volume;
-  MeshPair mesh;      // validated: M_flat in z = 0, CCW from +z
-  ImageGray8 truth;   // fitWidth x fitHeight, 255 = ink/defect, 0 = none
+  MeshPair mesh;     // validated: M_flat in z = 0, CCW from +z
+  ImageGray8 truth;  // fitWidth x fitHeight, 255 = ink/defect, 0 = none
   PhantomMeta meta;
 };
 

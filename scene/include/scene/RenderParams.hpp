@@ -9,7 +9,7 @@
 namespace thinvol {
 
 enum class RenderMode { Dvr, Iso, IsoDistance, Mip };
-std::string_view toString(RenderMode m);             // "dvr", "iso", "iso-distance", "mip"
+std::string_view toString(RenderMode m);  // "dvr", "iso", "iso-distance", "mip"
 std::optional<RenderMode> parseRenderMode(std::string_view s);
 
 struct Box {

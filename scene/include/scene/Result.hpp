@@ -88,9 +88,9 @@ class [[nodiscard]] Result<void> {
 };
 
 // Propagate an error from a Result-returning expression.
-#define TV_TRY(expr)                                     \
-  do {                                                   \
-    auto tv_try_result_ = (expr);                        \
+#define TV_TRY(expr)                                         \
+  do {                                                       \
+    auto tv_try_result_ = (expr);                            \
     if (!tv_try_result_.ok()) return tv_try_result_.error(); \
   } while (false)
 
