@@ -7,7 +7,7 @@ target_include_directories(thinvol_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_compile_definitions(thinvol_scene PUBLIC GLM_ENABLE_EXPERIMENTAL)
 target_link_libraries(thinvol_scene
   PUBLIC glm::glm Threads::Threads
-  PRIVATE thinvol_warnings OpenMeshCore nlohmann_json::nlohmann_json PkgConfig::STB ZLIB::ZLIB
+  PRIVATE thinvol_warnings OpenMeshCore nlohmann_json::nlohmann_json PkgConfig::STB ZLIB::ZLIB Eigen3::Eigen
           ${ITK_LIBRARIES} ${CMAKE_DL_LIBS})
 # ITK's headers only where ITK is used (VolumeIO*.cpp), as SYSTEM to keep our warnings clean.
 target_include_directories(thinvol_scene SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})

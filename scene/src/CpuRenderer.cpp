@@ -57,6 +57,14 @@ glm::vec4 finiteOrZero(const glm::dvec4& c, CpuRenderStats& stats) {
   return glm::vec4(0.0f);
 }
 
+// The shell's per-vertex overlay at a fragment, over the rendered colour.
+glm::dvec4 withOverlay(const Shell& shell, const Face& f, const glm::dvec3& w, const glm::dvec4& c) {
+  if (shell.overlay.empty()) return c;
+  glm::dvec4 o = w.x * glm::dvec4(shell.overlay[f[0]]) + w.y * glm::dvec4(shell.overlay[f[1]]) +
+                 w.z * glm::dvec4(shell.overlay[f[2]]);
+  return o + (1.0 - o.a) * c;
+}
+
 }  // namespace
 
 ImageRGBA renderThinCpu(const Volume& volume, const Shell& shell, const Camera& camera,
@@ -89,9 +97,12 @@ ImageRGBA renderThinCpu(const Volume& volume, const Shell& shell, const Camera& 
       seg.front = std::max(0.0, front);
       seg.back = std::max(0.0, back);
       double t0 = -seg.front, t1 = seg.back;
-      if (!clipToVolume(volume, seg, t0, t1)) continue;
+      if (!clipToVolume(volume, seg, t0, t1)) {
+        image.at(x, y) = finiteOrZero(withOverlay(shell, f, w, glm::dvec4(0.0)), st);
+        continue;
+      }
       SegmentResult res = marchSegment(volume, params, seg, t0, t1, st.samples);
-      image.at(x, y) = finiteOrZero(res.color, st);
+      image.at(x, y) = finiteOrZero(withOverlay(shell, f, w, res.color), st);
     }
   });
   return image;

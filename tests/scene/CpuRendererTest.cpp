@@ -192,3 +192,25 @@ TEST(CpuRenderer, ClassicalViewWithSurfaceAndCrop) {
 
 }  // namespace
 }  // namespace thinvol
+
+namespace thinvol {
+namespace {
+
+TEST(CpuRenderer, VertexOverlayIsCompositedOverTheThinView) {
+  Volume v = slabVolume();
+  Shell s = planeShell(1.0, 1.0);
+  RenderParams p;
+  p.mode = RenderMode::Mip;
+  ImageRGBA plain = renderThinCpu(v, s, fitCamera(s, 16), p);
+  // Half-opaque red everywhere: out = overlay + (1 - 0.5) * plain.
+  s.overlay.assign(s.vertexCount(), glm::vec4(0.5f, 0.0f, 0.0f, 0.5f));
+  ImageRGBA over = renderThinCpu(v, s, fitCamera(s, 16), p);
+  for (std::size_t i = 0; i < over.pixels.size(); ++i) {
+    EXPECT_NEAR(over.pixels[i].r, 0.5 + 0.5 * plain.pixels[i].r, 1e-6);
+    EXPECT_NEAR(over.pixels[i].g, 0.5 * plain.pixels[i].g, 1e-6);
+    EXPECT_NEAR(over.pixels[i].a, 0.5 + 0.5 * plain.pixels[i].a, 1e-6);
+  }
+}
+
+}  // namespace
+}  // namespace thinvol

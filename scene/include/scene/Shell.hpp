@@ -19,6 +19,10 @@ struct Shell {
   std::vector<Frame> frames;        // C_v per vertex
   // Spec §2: front = -ℓ⁻ >= 0, back = ℓ⁺ >= 0, physical units, per vertex.
   std::vector<double> front, back;
+  // Optional per-vertex colour overlay on the thin view (premultiplied rgba,
+  // interpolated barycentrically, composited over the rendered colour):
+  // selections, distortion and ray-crossing maps. Empty: none.
+  std::vector<glm::vec4> overlay;
   FallbackCounts fallbacks;  // taken while building normals and frames
   FrameTolerances tolerances;
 
