@@ -33,8 +33,11 @@ find_package(Eigen3 3.3 CONFIG REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+find_package(Vulkan REQUIRED)
 
 add_subdirectory(scene)
+add_subdirectory(renderer)
+add_subdirectory(interaction)
 add_subdirectory(xr_app)
 
 if(THINVOL_BUILD_TESTS)

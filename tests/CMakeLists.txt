@@ -11,6 +11,29 @@ target_compile_definitions(thinvol_scene_tests PRIVATE
 gtest_discover_tests(thinvol_scene_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "THINVOL_TEST_OUTPUT_DIR=${CMAKE_BINARY_DIR}/test-output")
 
+file(GLOB THINVOL_INTERACTION_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/interaction/*.cpp)
+if(THINVOL_INTERACTION_TEST_SOURCES)
+  add_executable(thinvol_interaction_tests ${THINVOL_INTERACTION_TEST_SOURCES})
+  target_link_libraries(thinvol_interaction_tests PRIVATE thinvol_interaction thinvol_warnings
+                                                          GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_include_directories(thinvol_interaction_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/scene)
+  target_compile_definitions(thinvol_interaction_tests PRIVATE THINVOL_BINARY="$<TARGET_FILE:thinvol>")
+  add_dependencies(thinvol_interaction_tests thinvol)
+  gtest_discover_tests(thinvol_interaction_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "THINVOL_TEST_OUTPUT_DIR=${CMAKE_BINARY_DIR}/test-output")
+endif()
+
+# The GPU renderer against the CPU reference, with the validation layer on
+# (THINVOL_VALIDATION=1): any validation message fails a test.
+file(GLOB THINVOL_RENDERER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/renderer/*.cpp)
+if(THINVOL_RENDERER_TEST_SOURCES)
+  add_executable(thinvol_renderer_tests ${THINVOL_RENDERER_TEST_SOURCES})
+  target_link_libraries(thinvol_renderer_tests PRIVATE thinvol_renderer thinvol_scene thinvol_warnings
+                                                       GTest::gtest_main)
+  gtest_discover_tests(thinvol_renderer_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "THINVOL_VALIDATION=1")
+endif()
+
 # The command line, exercised as a user runs it (exit codes, messages, files).
 file(GLOB THINVOL_CLI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 if(THINVOL_CLI_TEST_SOURCES)

@@ -1,4 +1,4 @@
-#include "AtomicFile.hpp"
+#include "scene/AtomicFile.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>

@@ -2,18 +2,23 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "scene/Check.hpp"
 
 namespace thinvol {
 
 Ray Camera::pixelRay(int i, int j) const {
+  return rayThrough(i + 0.5, j + 0.5);
+}
+
+Ray Camera::rayThrough(double x, double y) const {
   glm::dvec3 forward = glm::normalize(target - eye);
   glm::dvec3 right = glm::normalize(glm::cross(forward, up));
   glm::dvec3 trueUp = glm::cross(right, forward);
   // Pixel centres in normalised device coordinates, +y up, row 0 at the top.
-  double ndcX = 2.0 * (i + 0.5) / width - 1.0;
-  double ndcY = 1.0 - 2.0 * (j + 0.5) / height;
+  double ndcX = 2.0 * x / width - 1.0;
+  double ndcY = 1.0 - 2.0 * y / height;
   if (kind == Kind::Orthographic) {
     glm::dvec3 origin =
         eye + right * (0.5 * ndcX * orthoWidth) + trueUp * (0.5 * ndcY * orthoHeight);
@@ -22,6 +27,27 @@ Ray Camera::pixelRay(int i, int j) const {
   double tanY = std::tan(0.5 * glm::radians(fovYDegrees));
   double tanX = tanY * double(width) / double(height);
   return {eye, glm::normalize(forward + right * (ndcX * tanX) + trueUp * (ndcY * tanY))};
+}
+
+glm::dvec2 Camera::project(const glm::dvec3& p) const {
+  // The same basis as pixelRay, then its NDC mapping solved for (i + 0.5).
+  glm::dvec3 forward = glm::normalize(target - eye);
+  glm::dvec3 right = glm::normalize(glm::cross(forward, up));
+  glm::dvec3 trueUp = glm::cross(right, forward);
+  glm::dvec3 rel = p - eye;
+  double ndcX = 0.0, ndcY = 0.0;
+  if (kind == Kind::Orthographic) {
+    ndcX = 2.0 * glm::dot(rel, right) / orthoWidth;
+    ndcY = 2.0 * glm::dot(rel, trueUp) / orthoHeight;
+  } else {
+    double depth = glm::dot(rel, forward);
+    if (!(depth > 0.0)) return glm::dvec2(std::numeric_limits<double>::quiet_NaN());
+    double tanY = std::tan(0.5 * glm::radians(fovYDegrees));
+    double tanX = tanY * double(width) / double(height);
+    ndcX = glm::dot(rel, right) / (depth * tanX);
+    ndcY = glm::dot(rel, trueUp) / (depth * tanY);
+  }
+  return {0.5 * (ndcX + 1.0) * width, 0.5 * (1.0 - ndcY) * height};
 }
 
 Camera Camera::fit(const glm::dvec3& lo, const glm::dvec3& hi, int width, int height) {

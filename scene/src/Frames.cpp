@@ -77,8 +77,6 @@ glm::dvec3 faceNormal(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3
   return len > 0.0 ? n / len : glm::dvec3(0.0);
 }
 
-namespace {
-
 bool faceDegenerate(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
                     const FrameTolerances& tol) {
   double longest =
@@ -86,6 +84,9 @@ bool faceDegenerate(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& 
   double area2 = glm::length(glm::cross(b - a, c - a));
   return !(longest > 0.0) || area2 <= tol.degenerateArea * longest;
 }
+
+namespace {
+
 
 // Interior angle at corner p of triangle (p, q, r), robust for small angles.
 double cornerAngle(const glm::dvec3& p, const glm::dvec3& q, const glm::dvec3& r) {

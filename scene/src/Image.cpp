@@ -8,7 +8,7 @@
 #include <cmath>
 #include <memory>
 
-#include "AtomicFile.hpp"
+#include "scene/AtomicFile.hpp"
 
 namespace thinvol {
 

@@ -20,7 +20,7 @@
 #include <optional>
 #include <streambuf>
 
-#include "AtomicFile.hpp"
+#include "scene/AtomicFile.hpp"
 #include "scene/Mesh.hpp"
 
 namespace thinvol {

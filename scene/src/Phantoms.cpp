@@ -3,8 +3,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "AtomicFile.hpp"
 #include "PhantomCommon.hpp"
+#include "scene/AtomicFile.hpp"
 #include "scene/VolumeIO.hpp"
 
 namespace thinvol {

@@ -71,7 +71,9 @@ SegmentResult marchSegment(const Volume& v, const RenderParams& p, const Segment
   double len = t1 - t0;
   if (!(len > 1e-12)) return out;  // zero-length or inverted segment: nothing to sample
   double h = std::max(1e-6, p.stepVoxels) * v.minSpacing();
-  long n = std::max(1L, long(std::ceil(len / h - 1e-9)));
+  // The guard keeps float front/back that wobble by an ulp around a whole
+  // number of steps on the same n as the GPU pass (which uses the same guard).
+  long n = std::max(1L, long(std::ceil(len / h - 1e-4)));
   double dt = len / double(n);
 
   if (p.mode == RenderMode::Dvr) {

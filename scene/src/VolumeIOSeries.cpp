@@ -13,8 +13,8 @@
 #include <itkMetaDataObject.h>
 #include <itkTIFFImageIO.h>
 
-#include "AtomicFile.hpp"
 #include "VolumeIOInternal.hpp"
+#include "scene/AtomicFile.hpp"
 #include "scene/VolumeIO.hpp"
 
 namespace thinvol {

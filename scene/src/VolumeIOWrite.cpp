@@ -10,8 +10,8 @@
 #include <itkNrrdImageIO.h>
 #include <itkTIFFImageIO.h>
 
-#include "AtomicFile.hpp"
 #include "VolumeIOInternal.hpp"
+#include "scene/AtomicFile.hpp"
 #include "scene/VolumeIO.hpp"
 
 namespace thinvol {

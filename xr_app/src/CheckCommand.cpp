@@ -1,8 +1,10 @@
 // thinvol check: validates the inputs and prints a summary (spec §2).
+#include <algorithm>
 #include <cstdio>
 
 #include "Commands.hpp"
 #include "SceneInputs.hpp"
+#include "scene/Curvature.hpp"
 #include "scene/Shell.hpp"
 
 namespace thinvol::app {
@@ -16,7 +18,14 @@ CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g) {
   CLI::App* cmd =
       app.add_subcommand("check", "Validate a volume and mesh pair and print a summary");
   addSceneInputOptions(*cmd, o->inputs);
-  return [o, &g]() -> Result<int> {
+  cmd->add_option("--front", o->front,
+                  "Front length for the ray-crossing count, mm (default: the demo's, else 1)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--back", o->back,
+                  "Back length for the ray-crossing count, mm (default: the demo's, else 1)")
+      ->check(CLI::NonNegativeNumber);
+  return [o, &g, cmd]() -> Result<int> {
+    o->inputs.quiet = g.quiet;
     auto scene = loadScene(o->inputs);
     if (!scene.ok()) return scene.error();
     for (const auto& w : scene->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
@@ -34,12 +43,22 @@ CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g) {
     std::printf(
         "  vertices     %zu\n  faces        %zu\n  boundary loops %zu\n  euler char   %ld\n",
         topo.vertices, topo.faces, topo.boundaryLoops, topo.eulerCharacteristic);
-    Shell shell = Shell::build(std::move(scene->mesh), o->front, o->back);
+    double front = o->front, back = o->back;
+    if (scene->meta && cmd->count("--front") == 0) front = scene->meta->front;
+    if (scene->meta && cmd->count("--back") == 0) back = scene->meta->back;
+    Shell shell = Shell::build(std::move(scene->mesh), front, back);
     std::printf("frame fallbacks (%llu in all)\n",
                 static_cast<unsigned long long>(shell.fallbacks.total()));
     for (int i = 0; i < kFallbackCount; ++i)
       std::printf("  %-22s %llu\n", std::string(toString(Fallback(i))).c_str(),
                   static_cast<unsigned long long>(shell.fallbacks.n[i]));
+    // Paper Sect. 7: where front/back pass the focal distance, rays cross.
+    auto curvature = principalCurvatures(shell.mesh.curved, shell.mesh.faces, shell.normals);
+    auto crossing = rayCrossingVertices(shell, curvature);
+    std::size_t crossed = std::count(crossing.begin(), crossing.end(), std::uint8_t(1));
+    std::printf(
+        "ray crossing: %zu vertices (front %g mm, back %g mm; --clamp-crossing limits them)\n",
+        crossed, front, back);
     // Overlap of M_curv's box with the volume's physical box.
     glm::dvec3 mlo, mhi;
     shell.curvedBounds(mlo, mhi);

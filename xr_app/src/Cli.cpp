@@ -34,6 +34,9 @@ int runCli(int argc, char** argv) {
   add(addRenderCommand(app, g));
   add(addDemoCommand(app, g));
   add(addCheckCommand(app, g));
+  add(addFlattenCommand(app, g));
+  add(addExportCommand(app, g));
+  add(addApplyCommand(app, g));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -20,6 +20,9 @@ using CommandRun = std::function<Result<int>()>;
 CommandRun addRenderCommand(CLI::App& app, const GlobalOptions& g);
 CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g);
 CommandRun addDemoCommand(CLI::App& app, const GlobalOptions& g);
+CommandRun addFlattenCommand(CLI::App& app, const GlobalOptions& g);
+CommandRun addExportCommand(CLI::App& app, const GlobalOptions& g);
+CommandRun addApplyCommand(CLI::App& app, const GlobalOptions& g);
 // `thinvol` with no subcommand: the main job on the built-in demo.
 Result<int> runMainJob(const GlobalOptions& g);
 

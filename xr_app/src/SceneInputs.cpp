@@ -1,5 +1,9 @@
 #include "SceneInputs.hpp"
 
+#include <cstdio>
+
+#include "Progress.hpp"
+#include "scene/Flatten.hpp"
 #include "scene/Mesh.hpp"
 #include "scene/VolumeIO.hpp"
 
@@ -15,6 +19,9 @@ void addSceneInputOptions(CLI::App& cmd, SceneInputOptions& o) {
   cmd.add_option("--flat", o.flat, "M_flat mesh, same vertices and faces as M_curv")->group("Data");
   cmd.add_flag("--flat-from-uv", o.flatFromUV,
                "Take M_flat from the OBJ texture coordinates of --curved")
+      ->group("Data");
+  cmd.add_option("--save-flat", o.saveFlat,
+                 "Write the M_flat in use (e.g. the one flattened from --curved alone)")
       ->group("Data");
   cmd.add_option("--mesh-units", o.meshUnits, "Units of M_curv coordinates")
       ->check(CLI::IsMember({"physical", "voxel"}))
@@ -66,9 +73,36 @@ Result<VolumeLoadOptions> volumeOptions(const SceneInputOptions& o) {
   return vo;
 }
 
-}  // namespace
+// No M_flat given: flatten M_curv with ARAP (issue 7), then validate the
+// pair as any other.
+Result<MeshPair> flattenOnLoad(const SceneInputOptions& o, const Volume& volume,
+                               std::vector<std::string>& warnings) {
+  auto raw = readMesh(o.curved);
+  if (!raw.ok()) return raw.error();
+  MeshPair pair;
+  pair.curved = std::move(raw->positions);
+  pair.faces = std::move(raw->faces);
+  if (o.meshUnits == "voxel")
+    for (auto& p : pair.curved) p = volume.indexToPhysical(p);
+  FlattenOptions fo;
+  Progress progress("flatten", o.quiet);
+  fo.progress = [&](double f) { progress.update(f); };
+  auto flat = flattenMesh(pair.curved, pair.faces, fo, o.curved);
+  if (!flat.ok()) return flat.error();
+  progress.finish();
+  pair.flat = std::move(flat->flat);
+  TV_TRY(validateMeshPair(pair, o.curved, o.curved + " (flattened)", &warnings));
+  DistortionStats d = measureDistortion(pair);
+  char buf[160];
+  std::snprintf(buf, sizeof buf,
+                "no --flat given; flattened M_curv with ARAP (%d iterations, edge length RMS "
+                "error %.3g %%, area ratio %.3g..%.3g)",
+                flat->iterations, 100.0 * d.edgeRmsRelative, d.areaRatioMin, d.areaRatioMax);
+  warnings.push_back(o.curved + ": " + buf);
+  return pair;
+}
 
-Result<LoadedScene> loadScene(const SceneInputOptions& o) {
+Result<LoadedScene> loadSceneData(const SceneInputOptions& o) {
   LoadedScene s;
   if (!o.demo.empty()) {
     if (!o.volume.empty() || !o.curved.empty() || !o.flat.empty())
@@ -81,15 +115,27 @@ Result<LoadedScene> loadScene(const SceneInputOptions& o) {
     s.volumeName = s.curvedName = s.flatName = "demo " + o.demo;
     return s;
   }
-  if (o.volume.empty()) return badInput("--volume", "missing: give --demo NAME or --volume FILE");
+  if (o.volume.empty() && o.needVolume)
+    return badInput("--volume", "missing: give --demo NAME or --volume FILE");
   if (o.curved.empty()) return badInput("--curved", "missing: give the M_curv mesh");
-  if (o.flat.empty() && !o.flatFromUV)
-    return badInput("--flat", "missing: give the M_flat mesh or --flat-from-uv");
-  auto vo = volumeOptions(o);
-  if (!vo.ok()) return vo.error();
-  auto volume = loadVolume(o.volume, *vo);
-  if (!volume.ok()) return volume.error();
-  s.volume = std::move(*volume);
+  if (o.volume.empty() && o.meshUnits == "voxel")
+    return badInput("--mesh-units", "voxel units need the volume: give --volume");
+  if (!o.volume.empty()) {
+    auto vo = volumeOptions(o);
+    if (!vo.ok()) return vo.error();
+    auto volume = loadVolume(o.volume, *vo);
+    if (!volume.ok()) return volume.error();
+    s.volume = std::move(*volume);
+  }
+  s.volumeName = o.volume;
+  s.curvedName = o.curved;
+  if (o.flat.empty() && !o.flatFromUV) {
+    auto mesh = flattenOnLoad(o, s.volume, s.warnings);
+    if (!mesh.ok()) return mesh.error();
+    s.mesh = std::move(*mesh);
+    s.flatName = o.curved + " (flattened)";
+    return s;
+  }
   MeshPairLoadOptions mo;
   if (!o.flat.empty()) mo.flatPath = o.flat;
   mo.flatFromUV = o.flatFromUV;
@@ -98,9 +144,16 @@ Result<LoadedScene> loadScene(const SceneInputOptions& o) {
   s.mesh = std::move(*mesh);
   if (o.meshUnits == "voxel")
     for (auto& p : s.mesh.curved) p = s.volume.indexToPhysical(p);
-  s.volumeName = o.volume;
-  s.curvedName = o.curved;
   s.flatName = o.flat.empty() ? o.curved + " (UVs)" : o.flat;
+  return s;
+}
+
+}  // namespace
+
+Result<LoadedScene> loadScene(const SceneInputOptions& o) {
+  auto s = loadSceneData(o);
+  if (!s.ok()) return s.error();
+  if (!o.saveFlat.empty()) TV_TRY(writeMesh(o.saveFlat, s->mesh.flat, s->mesh.faces));
   return s;
 }
 

@@ -28,6 +28,13 @@ struct SceneInputOptions {
   std::uint64_t rawHeaderBytes = 0;
   bool bigEndian = false;
   std::string maxMemory;
+  // M_curv alone (no --flat, no --flat-from-uv): flattened on load with
+  // ARAP; --save-flat writes the M_flat in use (flattened or given).
+  std::string saveFlat;
+  // Not options: a command that needs no volume (export --format obj) clears
+  // needVolume; quiet silences the flattening's progress.
+  bool needVolume = true;
+  bool quiet = false;
 };
 
 void addSceneInputOptions(CLI::App& cmd, SceneInputOptions& o);
@@ -40,7 +47,8 @@ struct LoadedScene {
   std::vector<std::string> warnings;
 };
 
-// Loads the demo or the files; one Error on anything wrong.
+// Loads the demo or the files; one Error on anything wrong. Without a volume
+// (needVolume false and no --volume), scene.volume stays empty.
 Result<LoadedScene> loadScene(const SceneInputOptions& o);
 
 }  // namespace thinvol::app

@@ -1,8 +1,11 @@
 #include "ViewOptions.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
+#include "scene/Curvature.hpp"
+#include "scene/Flatten.hpp"
 #include "scene/Shell.hpp"
 
 namespace thinvol::app {
@@ -66,6 +69,14 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o) {
       ->group("Camera");
   cmd.add_flag("--backface", o.backface, "Thin view from -z: the inside of the sheet")
       ->group("Camera");
+  cmd.add_option("--overlay", o.overlay,
+                 "Thin view overlay: distortion (of M_flat) or crossing (rays past the focal "
+                 "distance)")
+      ->check(CLI::IsMember({"distortion", "crossing"}))
+      ->group("Rendering");
+  cmd.add_flag("--clamp-crossing", o.clampCrossing,
+               "Limit front/back to 0.9 of the focal distance where transformed rays cross")
+      ->group("Rendering");
 }
 
 namespace {
@@ -128,6 +139,10 @@ Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene)
   r.front = o.front.value_or(meta ? meta->front : 2.0 * minSpacing);
   r.back = o.back.value_or(meta ? meta->back : 2.0 * minSpacing);
   r.context = o.context;
+  r.overlay = o.overlay;
+  r.clampCrossing = o.clampCrossing;
+  if (o.context && !o.overlay.empty())
+    return badInput("--overlay", "colours the thin view; drop --context");
   if (!o.crop.empty()) {
     if (!o.context) return badInput("--crop", "only applies to the classical view (--context)");
     Box b{glm::min(vec3(o.crop), glm::dvec3(o.crop[3], o.crop[4], o.crop[5])),
@@ -189,6 +204,22 @@ Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene)
   if (!(glm::length(glm::cross(fwd, c.up)) > 1e-9 * glm::length(fwd) * glm::length(c.up)))
     return badInput("--up", "must not be parallel to the view direction");
   return r;
+}
+
+void applyShellOptions(Shell& shell, const ResolvedView& view, bool quiet) {
+  if (!view.clampCrossing && view.overlay.empty()) return;
+  std::vector<PrincipalCurvature> curvature;
+  if (view.clampCrossing || view.overlay == "crossing")
+    curvature = principalCurvatures(shell.mesh.curved, shell.mesh.faces, shell.normals);
+  if (view.clampCrossing) {
+    std::size_t n = clampRayCrossing(shell, curvature);
+    if (!quiet)
+      std::fprintf(stderr, "clamp-crossing: front/back limited at %zu of %zu vertices\n", n,
+                   shell.vertexCount());
+  }
+  if (view.overlay == "distortion") shell.overlay = distortionOverlay(shell.mesh);
+  if (view.overlay == "crossing")
+    shell.overlay = crossingOverlay(rayCrossingVertices(shell, curvature));
 }
 
 }  // namespace thinvol::app

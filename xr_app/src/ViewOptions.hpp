@@ -30,6 +30,8 @@ struct ViewOptions {
   std::vector<double> crop;
   bool noSurface = false;
   bool backface = false;
+  std::string overlay;  // "", "distortion" or "crossing" (thin view)
+  bool clampCrossing = false;
 };
 
 void addViewOptions(CLI::App& cmd, ViewOptions& o);
@@ -39,11 +41,18 @@ struct ResolvedView {
   Camera camera;
   double front = 1.0, back = 1.0;
   bool context = false;
+  std::string overlay;
+  bool clampCrossing = false;
 };
 
 // Fills in defaults and checks the combination. Precedence: command-line
 // options, then --tf-preset, then the demo's meta.json settings, then
 // config/render.toml (and its overrides), then values derived from the data.
 Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene);
+
+// After the Shell is built: --clamp-crossing (front/back limited to 0.9 of
+// the focal distance where rays cross; says how many vertices changed unless
+// quiet), then --overlay (the distortion or ray-crossing map on the flat view).
+void applyShellOptions(Shell& shell, const ResolvedView& view, bool quiet);
 
 }  // namespace thinvol::app

@@ -21,6 +21,17 @@ struct Camera {
 
   // The ray through the centre of pixel (i, j), row 0 at the top.
   Ray pixelRay(int i, int j) const;
+  // The ray through continuous pixel coordinates (x right, y down; pixel
+  // (i, j)'s centre is (i + 0.5, j + 0.5), where this is pixelRay(i, j) bit
+  // for bit): a mouse cursor's pointer ray.
+  Ray rayThrough(double x, double y) const;
+
+  // The inverse of pixelRay: continuous pixel coordinates (x right, y down)
+  // of a point, with pixel (i, j)'s centre at (i + 0.5, j + 0.5); every point
+  // of pixelRay(i, j) projects there. A point not in front of a perspective
+  // camera (at or behind the eye plane) has no image: both coordinates NaN,
+  // so it falls inside no rectangle.
+  glm::dvec2 project(const glm::dvec3& p) const;
 
   // Spec §3 `--fit`: looking along -z at the box [lo, hi] (xy), pixel (i, j)
   // centre -> x = x0 + (i+1/2) w/W, y = y1 - (j+1/2) h/H.

@@ -84,6 +84,12 @@ std::vector<Frame> vertexFrames(const MeshPair& mesh, const Adjacency& adjacency
                                 const std::vector<glm::dvec3>& normals, FallbackCounts& counts,
                                 const FrameTolerances& tol = {});
 
+// The zero-area test of the robustness policy: area / (longest edge)^2 below
+// tol.degenerateArea. vertexNormals counts Fallback::ZeroAreaFace once per
+// such face; incremental updates use the same test to keep the counts.
+bool faceDegenerate(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
+                    const FrameTolerances& tol = {});
+
 // Unit normal of a curved face (zero vector for a degenerate face).
 glm::dvec3 faceNormal(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c);
 

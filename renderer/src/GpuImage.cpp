@@ -1,0 +1,59 @@
+#include "renderer/GpuImage.hpp"
+
+#include "renderer/VulkanCheck.hpp"
+
+namespace thinvol::gpu {
+
+Result<GpuImage> GpuImage::create(const Device& device, MemoryAllocator& allocator,
+                                  const VkImageCreateInfo& info, VkImageViewType viewType,
+                                  const std::string& name) {
+  VkImage raw = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateImage(device.handle(), &info, nullptr, &raw));
+  GpuImage img;
+  img.image_ = DeviceHandle<VkImage>(device.handle(), raw, vkDestroyImage);
+  img.format_ = info.format;
+  img.extent_ = info.extent;
+  device.setName(raw, VK_OBJECT_TYPE_IMAGE, name);
+  VkMemoryRequirements req;
+  vkGetImageMemoryRequirements(device.handle(), raw, &req);
+  auto a = allocator.allocate(req, MemoryUsage::DeviceLocal, info.tiling == VK_IMAGE_TILING_LINEAR,
+                              name.c_str());
+  if (!a) return a.error();
+  img.allocation_ = *a;
+  img.allocator_ = &allocator;
+  CHECK_VK(vkBindImageMemory(device.handle(), raw, a->memory, a->offset));
+
+  VkImageViewCreateInfo viewInfo{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+  viewInfo.image = raw;
+  viewInfo.viewType = viewType;
+  viewInfo.format = info.format;
+  viewInfo.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  VkImageView view = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateImageView(device.handle(), &viewInfo, nullptr, &view));
+  img.view_ = DeviceHandle<VkImageView>(device.handle(), view, vkDestroyImageView);
+  device.setName(view, VK_OBJECT_TYPE_IMAGE_VIEW, name + " view");
+  return img;
+}
+
+GpuImage& GpuImage::operator=(GpuImage&& o) noexcept {
+  if (this != &o) {
+    release();
+    image_ = std::move(o.image_);
+    view_ = std::move(o.view_);
+    allocation_ = std::exchange(o.allocation_, Allocation{});
+    allocator_ = std::exchange(o.allocator_, nullptr);
+    format_ = o.format_;
+    extent_ = o.extent_;
+  }
+  return *this;
+}
+
+void GpuImage::release() {
+  view_.reset();
+  image_.reset();
+  if (allocator_) allocator_->free(allocation_);
+  allocation_ = Allocation{};
+  allocator_ = nullptr;
+}
+
+}  // namespace thinvol::gpu

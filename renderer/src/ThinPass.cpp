@@ -1,0 +1,302 @@
+#include "renderer/ThinPass.hpp"
+
+#include <cstdint>
+#include <cstring>
+
+#include "ThinUniforms.hpp"
+#include "renderer/VulkanCheck.hpp"
+// SPIR-V compiled at build time from shaders/thin.{vert,frag} (cmake/Shaders.cmake).
+#include "thin.frag.h"
+#include "thin.vert.h"
+
+namespace thinvol::gpu {
+
+namespace {
+
+DeviceHandle<VkShaderModule> shaderModule(const Device& device, const std::uint32_t* code,
+                                          std::size_t bytes, const char* name) {
+  VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  info.codeSize = bytes;
+  info.pCode = code;
+  VkShaderModule m = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateShaderModule(device.handle(), &info, nullptr, &m));
+  device.setName(m, VK_OBJECT_TYPE_SHADER_MODULE, name);
+  return DeviceHandle<VkShaderModule>(device.handle(), m, vkDestroyShaderModule);
+}
+
+DeviceHandle<VkRenderPass> colorRenderPass(const Device& device) {
+  VkAttachmentDescription color{};
+  color.format = OffscreenTarget::kFormat;
+  color.samples = VK_SAMPLE_COUNT_1_BIT;
+  color.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;  // background: black, alpha 0 (spec §3)
+  color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  color.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+  color.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  color.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  color.finalLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;  // ready for the readback copy
+  VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+  VkSubpassDescription subpass{};
+  subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+  subpass.colorAttachmentCount = 1;
+  subpass.pColorAttachments = &ref;
+  std::array<VkSubpassDependency, 2> deps{};
+  // Earlier uses of the image (a previous frame's copy) before this write...
+  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
+  deps[0].dstSubpass = 0;
+  deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
+  deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  deps[0].srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  // ...and this write before the readback copy.
+  deps[1].srcSubpass = 0;
+  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
+  deps[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  deps[1].dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
+  deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  deps[1].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  VkRenderPassCreateInfo info{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+  info.attachmentCount = 1;
+  info.pAttachments = &color;
+  info.subpassCount = 1;
+  info.pSubpasses = &subpass;
+  info.dependencyCount = std::uint32_t(deps.size());
+  info.pDependencies = deps.data();
+  VkRenderPass rp = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateRenderPass(device.handle(), &info, nullptr, &rp));
+  device.setName(rp, VK_OBJECT_TYPE_RENDER_PASS, "thin pass render pass");
+  return DeviceHandle<VkRenderPass>(device.handle(), rp, vkDestroyRenderPass);
+}
+
+}  // namespace
+
+ThinPass::ThinPass(const Device& device, MemoryAllocator& allocator) : device_(device) {
+  const VkDevice d = device.handle();
+  VkFormatProperties fp;
+  vkGetPhysicalDeviceFormatProperties(device.physical(), OffscreenTarget::kFormat, &fp);
+  CHECK_MSG(fp.optimalTilingFeatures & VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT,
+            "RGBA32F colour attachments are mandatory in Vulkan");
+  renderPass_ = colorRenderPass(device);
+
+  // Set 0: the uniforms, the volume, the curved face normals (by gl_PrimitiveID).
+  std::array<VkDescriptorSetLayoutBinding, 3> bindings{};
+  bindings[0] = {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
+                 VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
+                 nullptr};
+  bindings[2] = {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  VkDescriptorSetLayoutCreateInfo sl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  sl.bindingCount = std::uint32_t(bindings.size());
+  sl.pBindings = bindings.data();
+  VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateDescriptorSetLayout(d, &sl, nullptr, &setLayout));
+  setLayout_ = DeviceHandle<VkDescriptorSetLayout>(d, setLayout, vkDestroyDescriptorSetLayout);
+  device.setName(setLayout, VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, "thin pass set layout");
+
+  VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  pl.setLayoutCount = 1;
+  pl.pSetLayouts = &setLayout;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  CHECK_VK(vkCreatePipelineLayout(d, &pl, nullptr, &layout));
+  pipelineLayout_ = DeviceHandle<VkPipelineLayout>(d, layout, vkDestroyPipelineLayout);
+  device.setName(layout, VK_OBJECT_TYPE_PIPELINE_LAYOUT, "thin pass pipeline layout");
+
+  vert_ = shaderModule(device, thin_vert_spv, sizeof(thin_vert_spv), "thin.vert");
+  frag_ = shaderModule(device, thin_frag_spv, sizeof(thin_frag_spv), "thin.frag");
+
+  std::array<VkDescriptorPoolSize, 3> sizes{{{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
+                                             {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1},
+                                             {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}}};
+  VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  dp.maxSets = 1;
+  dp.poolSizeCount = std::uint32_t(sizes.size());
+  dp.pPoolSizes = sizes.data();
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateDescriptorPool(d, &dp, nullptr, &pool));
+  pool_ = DeviceHandle<VkDescriptorPool>(d, pool, vkDestroyDescriptorPool);
+  device.setName(pool, VK_OBJECT_TYPE_DESCRIPTOR_POOL, "thin pass descriptor pool");
+  VkDescriptorSetAllocateInfo ds{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  ds.descriptorPool = pool;
+  ds.descriptorSetCount = 1;
+  ds.pSetLayouts = &setLayout;
+  CHECK_VK(vkAllocateDescriptorSets(d, &ds, &set_));
+  device.setName(set_, VK_OBJECT_TYPE_DESCRIPTOR_SET, "thin pass descriptor set");
+
+  uniforms_ =
+      Buffer::create(device, allocator, sizeof(ThinUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                     MemoryUsage::Upload, "thin pass uniforms")
+          .value();
+
+  if (device.timestampValidBits() > 0) {
+    VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    q.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    q.queryCount = 2;
+    VkQueryPool qp = VK_NULL_HANDLE;
+    CHECK_VK(vkCreateQueryPool(d, &q, nullptr, &qp));
+    queries_ = DeviceHandle<VkQueryPool>(d, qp, vkDestroyQueryPool);
+    device.setName(qp, VK_OBJECT_TYPE_QUERY_POOL, "thin pass timestamps");
+  }
+}
+
+ThinPass::~ThinPass() = default;
+
+VkPipeline ThinPass::pipeline(bool manualFilter) {
+  DeviceHandle<VkPipeline>& slot = pipelines_[manualFilter ? 1 : 0];
+  if (slot) return slot.get();
+
+  // Specialisation constant 0: interpolate the eight texels in the shader
+  // (formats without linear filtering).
+  VkBool32 manual = manualFilter ? VK_TRUE : VK_FALSE;
+  VkSpecializationMapEntry entry{0, 0, sizeof(VkBool32)};
+  VkSpecializationInfo spec{1, &entry, sizeof(manual), &manual};
+  std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
+  stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
+  stages[0].module = vert_.get();
+  stages[0].pName = "main";
+  stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
+  stages[1].module = frag_.get();
+  stages[1].pName = "main";
+  stages[1].pSpecializationInfo = &spec;
+
+  // Two streams: geometry + frame (edited with M_curv), front/back + overlay.
+  std::array<VkVertexInputBindingDescription, 2> vb{{
+      {0, sizeof(ShellVertex), VK_VERTEX_INPUT_RATE_VERTEX},
+      {1, sizeof(ShellVertexParams), VK_VERTEX_INPUT_RATE_VERTEX},
+  }};
+  std::array<VkVertexInputAttributeDescription, 7> va{{
+      {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(ShellVertex, flat)},
+      {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(ShellVertex, curved)},
+      {2, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(ShellVertex, x)},
+      {3, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(ShellVertex, y)},
+      {4, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(ShellVertex, n)},
+      {5, 1, VK_FORMAT_R32G32_SFLOAT, offsetof(ShellVertexParams, front)},
+      {6, 1, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(ShellVertexParams, overlay)},
+  }};
+  VkPipelineVertexInputStateCreateInfo vi{
+      VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+  vi.vertexBindingDescriptionCount = std::uint32_t(vb.size());
+  vi.pVertexBindingDescriptions = vb.data();
+  vi.vertexAttributeDescriptionCount = std::uint32_t(va.size());
+  vi.pVertexAttributeDescriptions = va.data();
+  VkPipelineInputAssemblyStateCreateInfo ia{
+      VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+  ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+  VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+  vp.viewportCount = 1;
+  vp.scissorCount = 1;
+  VkPipelineRasterizationStateCreateInfo rs{
+      VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+  rs.polygonMode = VK_POLYGON_MODE_FILL;
+  // M_flat is seen from +z (front) or -z (--backface): no culling.
+  rs.cullMode = VK_CULL_MODE_NONE;
+  rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+  rs.lineWidth = 1.0f;
+  VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+  ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+  VkPipelineColorBlendAttachmentState blend{};
+  blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT |
+                         VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+  VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+  cb.attachmentCount = 1;
+  cb.pAttachments = &blend;
+  std::array<VkDynamicState, 2> dyn{VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+  VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+  dy.dynamicStateCount = std::uint32_t(dyn.size());
+  dy.pDynamicStates = dyn.data();
+
+  VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
+  info.stageCount = std::uint32_t(stages.size());
+  info.pStages = stages.data();
+  info.pVertexInputState = &vi;
+  info.pInputAssemblyState = &ia;
+  info.pViewportState = &vp;
+  info.pRasterizationState = &rs;
+  info.pMultisampleState = &ms;
+  info.pColorBlendState = &cb;
+  info.pDynamicState = &dy;
+  info.layout = pipelineLayout_.get();
+  info.renderPass = renderPass_.get();
+  info.subpass = 0;
+  VkPipeline p = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateGraphicsPipelines(device_.handle(), VK_NULL_HANDLE, 1, &info, nullptr, &p));
+  device_.setName(p, VK_OBJECT_TYPE_PIPELINE,
+                  manualFilter ? "thin pass (shader trilinear)" : "thin pass (hardware trilinear)");
+  slot = DeviceHandle<VkPipeline>(device_.handle(), p, vkDestroyPipeline);
+  return p;
+}
+
+void ThinPass::bind(const VolumeTexture& volume, const ShellGeometry& shell) {
+  manualFilter_ = !(hardwareTrilinear_ && volume.hardwareFilter());
+  VkDescriptorBufferInfo ub{uniforms_.handle(), 0, sizeof(ThinUniforms)};
+  VkDescriptorImageInfo img{volume.sampler(), volume.view(),
+                            VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  VkDescriptorBufferInfo sb{shell.faceNormals(), 0, shell.faceNormalsBytes()};
+  std::array<VkWriteDescriptorSet, 3> w{};
+  for (auto& x : w) {
+    x.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+    x.dstSet = set_;
+    x.descriptorCount = 1;
+  }
+  w[0].dstBinding = 0;
+  w[0].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+  w[0].pBufferInfo = &ub;
+  w[1].dstBinding = 1;
+  w[1].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+  w[1].pImageInfo = &img;
+  w[2].dstBinding = 2;
+  w[2].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  w[2].pBufferInfo = &sb;
+  vkUpdateDescriptorSets(device_.handle(), std::uint32_t(w.size()), w.data(), 0, nullptr);
+}
+
+void ThinPass::setUniforms(const ThinUniforms& u) {
+  std::memcpy(uniforms_.mapped(), &u, sizeof(u));
+}
+
+void ThinPass::record(VkCommandBuffer cmd, const OffscreenTarget& target,
+                      const ShellGeometry& shell) {
+  VkPipeline p = pipeline(manualFilter_);
+  if (queries_) {
+    vkCmdResetQueryPool(cmd, queries_.get(), 0, 2);
+    vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_.get(), 0);
+  }
+  VkClearValue clear{};
+  clear.color = {{0.0f, 0.0f, 0.0f, 0.0f}};
+  VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+  begin.renderPass = renderPass_.get();
+  begin.framebuffer = target.framebuffer();
+  begin.renderArea = {{0, 0}, {std::uint32_t(target.width()), std::uint32_t(target.height())}};
+  begin.clearValueCount = 1;
+  begin.pClearValues = &clear;
+  vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p);
+  VkViewport viewport{0.0f, 0.0f, float(target.width()), float(target.height()), 0.0f, 1.0f};
+  VkRect2D scissor = begin.renderArea;
+  vkCmdSetViewport(cmd, 0, 1, &viewport);
+  vkCmdSetScissor(cmd, 0, 1, &scissor);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelineLayout_.get(), 0, 1, &set_,
+                          0, nullptr);
+  std::array<VkBuffer, 2> vbs{shell.vertices(), shell.params()};
+  std::array<VkDeviceSize, 2> offsets{0, 0};
+  vkCmdBindVertexBuffers(cmd, 0, 2, vbs.data(), offsets.data());
+  vkCmdBindIndexBuffer(cmd, shell.indices(), 0, VK_INDEX_TYPE_UINT32);
+  // One draw of every face from index 0, so gl_PrimitiveID is the face index.
+  vkCmdDrawIndexed(cmd, shell.indexCount(), 1, 0, 0, 0);
+  vkCmdEndRenderPass(cmd);
+  if (queries_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_.get(), 1);
+}
+
+double ThinPass::lastGpuMs() const {
+  if (!queries_) return -1.0;
+  std::array<std::uint64_t, 2> ts{};
+  VkResult r = vkGetQueryPoolResults(device_.handle(), queries_.get(), 0, 2, sizeof(ts), ts.data(),
+                                     sizeof(std::uint64_t), VK_QUERY_RESULT_64_BIT);
+  if (r != VK_SUCCESS) return -1.0;
+  const std::uint32_t bits = device_.timestampValidBits();
+  const std::uint64_t mask = bits >= 64 ? ~0ull : ((1ull << bits) - 1);
+  const std::uint64_t ticks = ((ts[1] & mask) - (ts[0] & mask)) & mask;
+  return double(ticks) * double(device_.properties().limits.timestampPeriod) * 1e-6;
+}
+
+}  // namespace thinvol::gpu

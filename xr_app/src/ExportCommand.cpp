@@ -1,0 +1,121 @@
+// thinvol export: hand the result to scroll tools (issue 7) — the surface
+// volume (N 16-bit TIFF layers along the transformed orthogonal rays over the
+// `--fit` view, with the rendered flat image), or M_curv as an OBJ with M_flat
+// as its UVs.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include "Commands.hpp"
+#include "Progress.hpp"
+#include "SceneInputs.hpp"
+#include "ViewOptions.hpp"
+#include "scene/LayerExport.hpp"
+#include "scene/Mesh.hpp"
+
+namespace thinvol::app {
+
+namespace {
+
+struct ExportOptions {
+  SceneInputOptions inputs;
+  ViewOptions view;  // only the rendering options below are registered
+  int layers = 0;
+  std::string out, format = "tiff";
+  int threads = 0;
+};
+
+// Volume Cartographer-style tools read per-vertex UVs in [0, 1]: M_flat's
+// box is mapped onto them by its larger side (aspect kept, origin at 0).
+std::vector<glm::dvec2> normalisedUV(const std::vector<glm::dvec3>& flat) {
+  glm::dvec3 lo, hi;
+  boundingBox(flat, lo, hi);
+  double side = std::max(hi.x - lo.x, hi.y - lo.y);
+  if (!(side > 0.0)) side = 1.0;
+  std::vector<glm::dvec2> uv;
+  uv.reserve(flat.size());
+  for (const glm::dvec3& p : flat) uv.emplace_back((p.x - lo.x) / side, (p.y - lo.y) / side);
+  return uv;
+}
+
+}  // namespace
+
+CommandRun addExportCommand(CLI::App& app, const GlobalOptions& g) {
+  auto o = std::make_shared<ExportOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "export", "Write a surface volume (16-bit TIFF layers) or an OBJ with UVs for scroll tools");
+  addSceneInputOptions(*cmd, o->inputs);
+  cmd->add_option("--out", o->out, "Output folder (created)")->required();
+  cmd->add_option(
+         "--format", o->format,
+         "tiff: layers/NN.tif + mask.png + render.png; obj: mesh.obj (M_curv, M_flat as UVs)")
+      ->check(CLI::IsMember({"tiff", "obj"}))
+      ->capture_default_str();
+  cmd->add_option("--layers", o->layers, "tiff: number of layers from -front to +back (>= 1)")
+      ->check(CLI::Range(1, 4096));
+  cmd->add_option("--size", o->view.size,
+                  "tiff: layer width W (height from M_flat's aspect) or WxH (default: the demo's, "
+                  "else 512)");
+  cmd->add_option("--front", o->view.front, "Distance sampled before M_curv, mm")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--back", o->view.back, "Distance sampled past M_curv, mm")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--mode", o->view.mode, "render.png: dvr, iso, iso-distance or mip")
+      ->check(CLI::IsMember({"dvr", "iso", "iso-distance", "mip"}));
+  cmd->add_option("--tf-min", o->view.tfMin, "render.png: transfer-function window start");
+  cmd->add_option("--tf-max", o->view.tfMax, "render.png: transfer-function window end");
+  cmd->add_option("--iso", o->view.iso, "render.png: iso value");
+  cmd->add_option("--tf-preset", o->view.tfPreset, "render.png: window from config/render.toml");
+  cmd->add_option("--config", o->view.configFile, "Settings file layered over config/render.toml");
+  cmd->add_option("--threads", o->threads, "CPU threads (0: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  return [o, &g]() -> Result<int> {
+    namespace fs = std::filesystem;
+    const bool obj = o->format == "obj";
+    if (!obj && o->layers < 1)
+      return badInput("--layers", "missing: give the number of layers (tiff export)");
+    o->inputs.quiet = g.quiet;
+    o->inputs.needVolume = !obj;
+    auto scene = loadScene(o->inputs);
+    if (!scene.ok()) return scene.error();
+    for (const auto& w : scene->warnings)
+      if (!g.quiet) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    std::error_code ec;
+    fs::create_directories(o->out, ec);
+    if (ec) return ioError(o->out, "cannot create the folder: " + ec.message());
+
+    if (obj) {
+      fs::path file = fs::path(o->out) / "mesh.obj";
+      std::vector<glm::dvec2> uv = normalisedUV(scene->mesh.flat);
+      TV_TRY(writeMesh(file, scene->mesh.curved, scene->mesh.faces, &uv));
+      if (!g.quiet)
+        std::fprintf(stderr, "wrote %s (M_curv, M_flat as UVs in [0, 1])\n", file.string().c_str());
+      return 0;
+    }
+
+    o->view.fit = true;
+    auto view = resolveView(o->view, *scene);
+    if (!view.ok()) return view.error();
+    Shell shell = Shell::build(std::move(scene->mesh), view->front, view->back);
+    LayerExportOptions lo;
+    lo.layers = o->layers;
+    lo.width = view->camera.width;
+    lo.height = view->camera.height;
+    lo.threads = o->threads;
+    Progress progress("export", g.quiet);
+    lo.progress = [&](double f) { progress.update(f); };
+    auto files = exportSurfaceVolume(scene->volume, shell, view->params, lo, o->out);
+    if (!files.ok()) return files.error();
+    progress.finish();
+    if (!g.quiet)
+      std::fprintf(stderr,
+                   "wrote %d layers of %d x %d (16-bit) to %s, front %g mm .. back %g mm, with "
+                   "%s and %s\n",
+                   files->layers, files->width, files->height, files->layerFolder.string().c_str(),
+                   view->front, view->back, files->mask.filename().string().c_str(),
+                   files->render.filename().string().c_str());
+    return 0;
+  };
+}
+
+}  // namespace thinvol::app
