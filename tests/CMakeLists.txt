@@ -16,7 +16,8 @@ if(THINVOL_INTERACTION_TEST_SOURCES)
   add_executable(thinvol_interaction_tests ${THINVOL_INTERACTION_TEST_SOURCES})
   target_link_libraries(thinvol_interaction_tests PRIVATE thinvol_interaction thinvol_warnings
                                                           GTest::gtest_main nlohmann_json::nlohmann_json)
-  target_include_directories(thinvol_interaction_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/scene)
+  target_include_directories(thinvol_interaction_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/scene
+                                                           ${CMAKE_CURRENT_SOURCE_DIR}/cli)
   target_compile_definitions(thinvol_interaction_tests PRIVATE THINVOL_BINARY="$<TARGET_FILE:thinvol>")
   add_dependencies(thinvol_interaction_tests thinvol)
   gtest_discover_tests(thinvol_interaction_tests DISCOVERY_TIMEOUT 60
@@ -28,6 +29,7 @@ endif()
 file(GLOB THINVOL_RENDERER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/renderer/*.cpp)
 if(THINVOL_RENDERER_TEST_SOURCES)
   add_executable(thinvol_renderer_tests ${THINVOL_RENDERER_TEST_SOURCES})
+  target_include_directories(thinvol_renderer_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/scene)
   target_link_libraries(thinvol_renderer_tests PRIVATE thinvol_renderer thinvol_scene thinvol_warnings
                                                        GTest::gtest_main)
   gtest_discover_tests(thinvol_renderer_tests DISCOVERY_TIMEOUT 60

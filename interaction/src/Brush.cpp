@@ -12,6 +12,7 @@
 #include <nanoflann.hpp>
 
 #include "BrushLaw.hpp"
+#include "PointCloud.hpp"
 #include "scene/Check.hpp"
 
 namespace thinvol::interaction {
@@ -24,22 +25,10 @@ double brushWeight(const PointerRay& ray, const BrushShape& shape, const glm::dv
 
 namespace {
 
-// nanoflann's dataset interface over the (x, y) of the flat vertices: M_flat
-// lies in z = 0 (spec §2), so a 2-D tree is the natural one; z still enters
-// the exact law and the depth bounds below.
-struct FlatCloud {
-  std::vector<glm::dvec3> points;
-  std::size_t kdtree_get_point_count() const { return points.size(); }
-  double kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i][int(dim)]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-
-using FlatTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, FlatCloud>, FlatCloud,
-                                        2, std::uint32_t>;
+// A 2-D tree over the flat vertices' (x, y): M_flat lies in z = 0 (spec §2);
+// z still enters the exact law and the depth bounds below.
+using FlatCloud = PointCloud;
+using FlatTree = PointTree<2>;
 
 // A nanoflann result set that only collects indices (no distances, no
 // sorting): the exact law decides afterwards.

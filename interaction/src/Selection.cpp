@@ -9,6 +9,7 @@
 
 #include <nanoflann.hpp>
 
+#include "PointCloud.hpp"
 #include "scene/Check.hpp"
 
 namespace thinvol::interaction {
@@ -19,20 +20,8 @@ void checkMask(const Shell& shell, const SelectionMask& mask) {
   CHECK_MSG(mask.size() == shell.vertexCount(), "selection mask size != vertex count");
 }
 
-// The selected M_curv positions, as nanoflann's dataset.
-struct PointCloud {
-  std::vector<glm::dvec3> points;
-  std::size_t kdtree_get_point_count() const { return points.size(); }
-  double kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i][int(dim)]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-
-using CurvedTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointCloud>,
-                                        PointCloud, 3, std::uint32_t>;
+// The selected M_curv positions in a 3-D tree.
+using CurvedTree = PointTree<3>;
 
 }  // namespace
 

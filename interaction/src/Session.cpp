@@ -162,8 +162,7 @@ Result<Located> locate(const fs::path& dir, const char* finalName, const char* n
     auto bytes = readFileBytes(p, rec.bytes);
     if (!bytes.ok()) return bytes.error();
     if (fnv1a64(bytes->data(), bytes->size()) != rec.hash) {
-      if (isFinal)
-        reason = "content differs from what session.json records (from another save?)";
+      if (isFinal) reason = "content differs from what session.json records (from another save?)";
       continue;
     }
     return Located{p, std::move(*bytes)};

@@ -87,7 +87,6 @@ bool faceDegenerate(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& 
 
 namespace {
 
-
 // Interior angle at corner p of triangle (p, q, r), robust for small angles.
 double cornerAngle(const glm::dvec3& p, const glm::dvec3& q, const glm::dvec3& r) {
   glm::dvec3 u = q - p, v = r - p;

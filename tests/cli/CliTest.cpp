@@ -2,7 +2,8 @@
 // clear "error: <file>: <what>" line for each malformed-input class, and
 // nothing written on failure.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
+
+#include "CliTestUtil.hpp"
 
 #include <array>
 #include <cstdio>
@@ -20,72 +21,22 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct RunResult {
-  int code = -1;
-  std::string out, err;
-};
+using thinvol::test::expectOneErrorLine;
+using thinvol::test::RunResult;
+using thinvol::test::slurp;
 
-std::string shellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-class Cli : public ::testing::Test {
+class Cli : public thinvol::test::CliFixture {
  protected:
-  fs::path dir;
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir = fs::temp_directory_path() /
-          (std::string("thinvol-cli-") + info->name() + "-" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir);
-  }
-  RunResult run(const std::vector<std::string>& args) {
-    std::string cmd = shellQuote(THINVOL_BINARY);
-    for (const auto& a : args) cmd += " " + shellQuote(a);
-    cmd += " >" + shellQuote((dir / "stdout.txt").string()) + " 2>" +
-           shellQuote((dir / "stderr.txt").string());
-    int status = std::system(cmd.c_str());
-    RunResult r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(dir / "stdout.txt");
-    r.err = slurp(dir / "stderr.txt");
-    return r;
-  }
-  fs::path write(const std::string& name, const std::string& content) {
-    fs::path p = dir / name;
-    std::ofstream(p, std::ios::binary) << content;
-    return p;
-  }
   // A valid small scene on disk, from the built-in demo.
   void writeDemo() { ASSERT_EQ(run({"demo", "scroll", "--out", (dir / "demo").string()}).code, 0); }
 };
 
-// Exactly one line on stderr: "error: <where>: <what>", mentioning `where`.
-void expectOneErrorLine(const RunResult& r, const std::string& where, const std::string& phrase) {
-  EXPECT_EQ(r.code, 2) << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
-  EXPECT_NE(r.err.find(where), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find(phrase), std::string::npos) << r.err;
-}
-
 TEST_F(Cli, HelpAndVersion) {
   RunResult h = run({"--help"});
   EXPECT_EQ(h.code, 0);
-  for (const char* sub : {"render", "demo", "check"}) EXPECT_NE(h.out.find(sub), std::string::npos);
-  for (const char* sub : {"render", "demo", "check"}) {
+  for (const char* sub : {"render", "demo", "check", "apply", "flatten", "export"})
+    EXPECT_NE(h.out.find(sub), std::string::npos);
+  for (const char* sub : {"render", "demo", "check", "apply", "flatten", "export"}) {
     RunResult s = run({sub, "--help"});
     EXPECT_EQ(s.code, 0) << sub;
     EXPECT_NE(s.out.find("Usage"), std::string::npos) << sub;
@@ -260,7 +211,7 @@ namespace {
 TEST_F(Cli, DocsListEveryOption) {
   std::string doc = slurp(fs::path(THINVOL_SOURCE_DIR) / "docs" / "cli.md");
   ASSERT_FALSE(doc.empty());
-  for (const char* sub : {"render", "demo", "check"}) {
+  for (const char* sub : {"render", "demo", "check", "apply", "flatten", "export"}) {
     RunResult h = run({sub, "--help"});
     std::size_t pos = 0;
     while ((pos = h.out.find("--", pos)) != std::string::npos) {

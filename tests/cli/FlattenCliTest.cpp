@@ -1,8 +1,8 @@
 // flatten, export, --curved without --flat, overlays and the crossing count,
 // run as a user runs them.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
+
+#include "CliTestUtil.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -20,49 +20,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct RunResult {
-  int code = -1;
-  std::string out, err;
-};
+using thinvol::test::RunResult;
 
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string readAll(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-class FlattenCli : public ::testing::Test {
+class FlattenCli : public thinvol::test::CliFixture {
  protected:
-  fs::path dir;
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir = fs::temp_directory_path() /
-          (std::string("thinvol-flatcli-") + info->name() + "-" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir);
-  }
-  RunResult run(const std::vector<std::string>& args) {
-    std::string cmd = quote(THINVOL_BINARY);
-    for (const auto& a : args) cmd += " " + quote(a);
-    cmd +=
-        " >" + quote((dir / "stdout.txt").string()) + " 2>" + quote((dir / "stderr.txt").string());
-    int status = std::system(cmd.c_str());
-    RunResult r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = readAll(dir / "stdout.txt");
-    r.err = readAll(dir / "stderr.txt");
-    return r;
-  }
   fs::path demo(const std::string& name) {
     fs::path d = dir / name;
     EXPECT_EQ(run({"demo", name, "--out", d.string()}).code, 0);
@@ -70,11 +31,9 @@ class FlattenCli : public ::testing::Test {
   }
 };
 
+// One error line with the phrase (where it points is checked by the phrase).
 void expectOneErrorLine(const RunResult& r, const std::string& phrase) {
-  EXPECT_EQ(r.code, 2) << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
-  EXPECT_NE(r.err.find(phrase), std::string::npos) << r.err;
+  thinvol::test::expectOneErrorLine(r, "", phrase);
 }
 
 TEST_F(FlattenCli, FlattenWritesAValidFlatMesh) {
@@ -159,7 +118,8 @@ TEST_F(FlattenCli, OverlaysAndCrossingCount) {
   RunResult rd = run({"render", "--demo", "dome", "--fit", "--size", "64", "--overlay",
                       "distortion", "-o", b.string()});
   ASSERT_EQ(rd.code, 0) << rd.err;
-  EXPECT_NE(readAll(a), readAll(b));  // the dome's M_flat is not isometric
+  EXPECT_NE(thinvol::test::slurp(a),
+            thinvol::test::slurp(b));  // the dome's M_flat is not isometric
   // Thick segments on the scroll (radius 16..52 mm) cross on the inner winding.
   RunResult cc = run({"check", "--demo", "scroll", "--front", "25", "--back", "25"});
   ASSERT_EQ(cc.code, 0) << cc.err;
@@ -244,7 +204,7 @@ TEST_F(FlattenCli, ObjExportRoundTripsThroughFlatFromUV) {
 // docs/cli.md lists every option of the new subcommands (render's new
 // options are covered by the general test in CliTest.cpp).
 TEST_F(FlattenCli, DocsListEveryOption) {
-  std::string doc = readAll(fs::path(THINVOL_SOURCE_DIR) / "docs" / "cli.md");
+  std::string doc = thinvol::test::slurp(fs::path(THINVOL_SOURCE_DIR) / "docs" / "cli.md");
   ASSERT_FALSE(doc.empty());
   for (const char* sub : {"flatten", "export"}) {
     RunResult h = run({sub, "--help"});

@@ -16,17 +16,6 @@ namespace thinvol::test {
 
 namespace {
 
-struct RunResult {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string shellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 struct Lengths {
   std::vector<double> front, back;
 };
@@ -46,31 +35,7 @@ Lengths readCsv(const fs::path& p) {
   return l;
 }
 
-class ApplyCli : public ScratchDir {
- protected:
-  RunResult run(const std::vector<std::string>& args) {
-    std::string cmd = shellQuote(THINVOL_BINARY);
-    for (const auto& a : args) cmd += " " + shellQuote(a);
-    cmd += " >" + shellQuote((dir / "stdout.txt").string()) + " 2>" +
-           shellQuote((dir / "stderr.txt").string());
-    int status = std::system(cmd.c_str());
-    RunResult r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(dir / "stdout.txt");
-    r.err = slurp(dir / "stderr.txt");
-    return r;
-  }
-  fs::path write(const std::string& name, const std::string& content) {
-    spit(dir / name, content);
-    return dir / name;
-  }
-  void expectOneErrorLine(const RunResult& r, const std::string& where, const std::string& phrase) {
-    EXPECT_EQ(r.code, 2) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_EQ(r.err.rfind("error: " + where, 0), 0u) << r.err;
-    EXPECT_NE(r.err.find(phrase), std::string::npos) << r.err;
-  }
-};
+class ApplyCli : public CliFixture {};
 
 // One stroke as the strokes file writes it (%.17g: the test's ray is the
 // binary's ray exactly).

@@ -13,19 +13,13 @@
 
 #include <gtest/gtest.h>
 
+#include "CliTestUtil.hpp"
 #include "InteractionTestUtil.hpp"
 #include "interaction/Session.hpp"
 
 namespace thinvol::test {
 
 namespace fs = std::filesystem;
-
-inline std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 inline void spit(const fs::path& p, const std::string& s) {
   std::ofstream(p, std::ios::binary | std::ios::trunc) << s;
@@ -44,20 +38,7 @@ inline glm::dvec3 asFloat(const glm::dvec3& p) {
 }
 
 // A fresh folder named after the running test, removed when it passes.
-class ScratchDir : public ::testing::Test {
- protected:
-  fs::path dir;
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir = fs::temp_directory_path() / (std::string("thinvol-") + info->test_suite_name() + "-" +
-                                       info->name() + "-" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir);
-  }
-};
+using ScratchDir = CliFixture;
 
 // Settings that differ from every default, so a field dropped on the way
 // shows up.

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <map>
 
+#include "TestPhantoms.hpp"
 #include "renderer/Renderer.hpp"
 #include "scene/CpuRenderer.hpp"
 #include "scene/Phantoms.hpp"
@@ -31,18 +32,9 @@ struct Comparison {
   double outlierFraction = 1.0;  // pixels off by more than 8/255 in some channel
 };
 
-const Phantom& cachedPhantom(const std::string& name) {
-  static std::map<std::string, Phantom> cache;
-  auto it = cache.find(name);
-  if (it == cache.end()) it = cache.emplace(name, std::move(makePhantom(name).value())).first;
-  return it->second;
-}
-
+using test::cachedPhantom;
 fs::path outputDir() {
-  const char* d = std::getenv("THINVOL_TEST_OUTPUT_DIR");
-  fs::path p = d ? fs::path(d) : fs::temp_directory_path() / "thinvol-test-output";
-  fs::create_directories(p);
-  return p;
+  return test::testOutputDir();
 }
 
 // One renderer for the whole binary (instance + device creation is slow on

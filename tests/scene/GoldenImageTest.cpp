@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <map>
 
+#include "TestPhantoms.hpp"
 #include "scene/CpuRenderer.hpp"
 #include "scene/Phantoms.hpp"
 
@@ -17,18 +18,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const Phantom& cachedPhantom(const std::string& name) {
-  static std::map<std::string, Phantom> cache;
-  auto it = cache.find(name);
-  if (it == cache.end()) it = cache.emplace(name, std::move(makePhantom(name).value())).first;
-  return it->second;
-}
-
+using test::cachedPhantom;
 fs::path outputDir() {
-  const char* d = std::getenv("THINVOL_TEST_OUTPUT_DIR");
-  fs::path p = d ? fs::path(d) : fs::temp_directory_path() / "thinvol-test-output";
-  fs::create_directories(p);
-  return p;
+  return test::testOutputDir();
 }
 
 void compareWithGolden(const ImageRGBA& actual, const std::string& name) {
