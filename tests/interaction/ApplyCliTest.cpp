@@ -132,6 +132,42 @@ TEST_F(ApplyCli, DemoStrokeIsTheSpecLawAndSessionsContinue) {
   EXPECT_TRUE(interaction::loadSession(out2).ok());
 }
 
+TEST_F(ApplyCli, ExportTakesTheSessionsEdits) {
+  // A vertex stroke moves M_curv; `export --session` hands the moved surface
+  // (OBJ) and the session's lengths (layers) on, not the inputs'.
+  auto phantom = makePhantom("scroll");
+  ASSERT_TRUE(phantom.ok());
+  fs::path strokes =
+      write("v.json",
+            "[" + strokeJson("vertex", 1, 0.5, "radius", 6.0, glm::dvec3(200, 70, 5), 1.0) + "]");
+  fs::path session = dir / "session";
+  RunResult r =
+      run({"apply", "--demo", "scroll", "--strokes", strokes.string(), "--out", session.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run({"export", "--session", session.string(), "--format", "obj", "--out",
+           (dir / "obj").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto exported = readMesh(dir / "obj" / "mesh.obj");
+  auto saved = readMesh(session / "curved.ply");
+  ASSERT_TRUE(exported.ok() && saved.ok());
+  ASSERT_EQ(exported->positions.size(), phantom->mesh.curved.size());
+  std::size_t moved = 0;
+  for (std::size_t v = 0; v < exported->positions.size(); ++v) {
+    EXPECT_NEAR(glm::length(exported->positions[v] - saved->positions[v]), 0.0, 1e-4) << v;
+    moved += glm::length(exported->positions[v] - phantom->mesh.curved[v]) > 1e-3;
+  }
+  EXPECT_GT(moved, 5u);
+  r = run({"export", "--session", session.string(), "--layers", "3", "--size", "64", "--out",
+           (dir / "layers").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "layers" / "render.png"));
+  EXPECT_NE(r.err.find("per-vertex"), std::string::npos) << r.err;
+  // The lengths live in the session: --front with --session is refused.
+  expectOneErrorLine(run({"export", "--session", session.string(), "--layers", "3", "--front", "2",
+                          "--out", (dir / "x").string()}),
+                     "--session", "front");
+}
+
 TEST_F(ApplyCli, MistakesAreOneErrorLine) {
   fs::path good = write("good.json", kFrontStroke);
   fs::path bad = write("bad.json", R"([{"tool": "front", "sign": 1, "strength": 2,

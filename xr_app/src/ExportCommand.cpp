@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "Commands.hpp"
 #include "Progress.hpp"
 #include "SceneInputs.hpp"
+#include "SessionScene.hpp"
 #include "ViewOptions.hpp"
 #include "scene/LayerExport.hpp"
 #include "scene/Mesh.hpp"
@@ -22,6 +24,7 @@ struct ExportOptions {
   ViewOptions view;  // only the rendering options below are registered
   int layers = 0;
   std::string out, format = "tiff";
+  std::string session;
   int threads = 0;
 };
 
@@ -45,6 +48,8 @@ CommandRun addExportCommand(CLI::App& app, const GlobalOptions& g) {
   CLI::App* cmd = app.add_subcommand(
       "export", "Write a surface volume (16-bit TIFF layers) or an OBJ with UVs for scroll tools");
   addSceneInputOptions(*cmd, o->inputs);
+  cmd->add_option("--session", o->session,
+                  "Session folder: its inputs, M_curv and per-vertex front/back (from apply)");
   cmd->add_option("--out", o->out, "Output folder (created)")->required();
   cmd->add_option(
          "--format", o->format,
@@ -76,8 +81,26 @@ CommandRun addExportCommand(CLI::App& app, const GlobalOptions& g) {
       return badInput("--layers", "missing: give the number of layers (tiff export)");
     o->inputs.quiet = g.quiet;
     o->inputs.needVolume = !obj;
-    auto scene = loadScene(o->inputs);
-    if (!scene.ok()) return scene.error();
+    // The scene, and with --session the shell holding the session's edits.
+    LoadedScene loaded;
+    std::optional<Shell> sessionShell;
+    if (!o->session.empty()) {
+      if (!o->inputs.demo.empty() || !o->inputs.volume.empty() || !o->inputs.curved.empty())
+        return badInput("--session", "give either --session or the data options, not both");
+      if (o->view.front || o->view.back)
+        return badInput("--session", "holds per-vertex front/back; drop --front/--back");
+      auto opened = openSession(o->session, o->inputs);
+      if (!opened.ok()) return opened.error();
+      loaded = std::move(opened->scene);
+      sessionShell = std::move(opened->shell);
+      loaded.mesh = sessionShell->mesh;
+    } else {
+      auto s = loadScene(o->inputs);
+      if (!s.ok()) return s.error();
+      loaded = std::move(*s);
+    }
+    LoadedScene* scene = &loaded;
+    const bool fromSession = sessionShell.has_value();
     for (const auto& w : scene->warnings)
       if (!g.quiet) std::fprintf(stderr, "warning: %s\n", w.c_str());
     std::error_code ec;
@@ -96,7 +119,8 @@ CommandRun addExportCommand(CLI::App& app, const GlobalOptions& g) {
     o->view.fit = true;
     auto view = resolveView(o->view, *scene);
     if (!view.ok()) return view.error();
-    Shell shell = Shell::build(std::move(scene->mesh), view->front, view->back);
+    Shell shell = sessionShell ? std::move(*sessionShell)
+                               : Shell::build(std::move(scene->mesh), view->front, view->back);
     LayerExportOptions lo;
     lo.layers = o->layers;
     lo.width = view->camera.width;
@@ -107,13 +131,18 @@ CommandRun addExportCommand(CLI::App& app, const GlobalOptions& g) {
     auto files = exportSurfaceVolume(scene->volume, shell, view->params, lo, o->out);
     if (!files.ok()) return files.error();
     progress.finish();
-    if (!g.quiet)
-      std::fprintf(stderr,
-                   "wrote %d layers of %d x %d (16-bit) to %s, front %g mm .. back %g mm, with "
-                   "%s and %s\n",
+    if (!g.quiet) {
+      char lengths[96];
+      if (fromSession)
+        std::snprintf(lengths, sizeof lengths, "the session's per-vertex front/back");
+      else
+        std::snprintf(lengths, sizeof lengths, "front %g mm .. back %g mm", view->front,
+                      view->back);
+      std::fprintf(stderr, "wrote %d layers of %d x %d (16-bit) to %s, %s, with %s and %s\n",
                    files->layers, files->width, files->height, files->layerFolder.string().c_str(),
-                   view->front, view->back, files->mask.filename().string().c_str(),
+                   lengths, files->mask.filename().string().c_str(),
                    files->render.filename().string().c_str());
+    }
     return 0;
   };
 }
