@@ -34,9 +34,9 @@ class Cli : public thinvol::test::CliFixture {
 TEST_F(Cli, HelpAndVersion) {
   RunResult h = run({"--help"});
   EXPECT_EQ(h.code, 0);
-  for (const char* sub : {"render", "demo", "check", "apply", "flatten", "export"})
+  for (const char* sub : {"render", "demo", "check", "apply", "flatten", "export", "bench"})
     EXPECT_NE(h.out.find(sub), std::string::npos);
-  for (const char* sub : {"render", "demo", "check", "apply", "flatten", "export"}) {
+  for (const char* sub : {"render", "demo", "check", "apply", "flatten", "export", "bench"}) {
     RunResult s = run({sub, "--help"});
     EXPECT_EQ(s.code, 0) << sub;
     EXPECT_NE(s.out.find("Usage"), std::string::npos) << sub;
@@ -211,7 +211,7 @@ namespace {
 TEST_F(Cli, DocsListEveryOption) {
   std::string doc = slurp(fs::path(THINVOL_SOURCE_DIR) / "docs" / "cli.md");
   ASSERT_FALSE(doc.empty());
-  for (const char* sub : {"render", "demo", "check", "apply", "flatten", "export"}) {
+  for (const char* sub : {"render", "demo", "check", "apply", "flatten", "export", "bench"}) {
     RunResult h = run({sub, "--help"});
     std::size_t pos = 0;
     while ((pos = h.out.find("--", pos)) != std::string::npos) {
@@ -257,6 +257,22 @@ TEST_F(Cli, ConfigPresetsAndErrors) {
                           (dir / "x.png").string()}),
                      "range.toml", "step_voxels");
   EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
+}  // namespace
+
+namespace {
+
+TEST_F(Cli, BenchWritesBrushTimings) {
+  fs::path json = dir / "b.json", csv = dir / "b.csv";
+  RunResult r = run({"bench", "--quick", "--json", json.string(), "--csv", csv.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(slurp(json));
+  ASSERT_EQ(j["brush"].size(), 3u);
+  EXPECT_EQ(j["brush"][2]["vertices"], 1000000);
+  EXPECT_GT(j["ratios"]["brush_ms_1M"].get<double>(), 0.0);
+  EXPECT_EQ(slurp(csv).rfind("vertices,ms\n10000,", 0), 0u);
+  EXPECT_EQ(run({"bench"}).code, 2);  // --json is required
 }
 
 }  // namespace

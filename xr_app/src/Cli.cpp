@@ -37,6 +37,7 @@ int runCli(int argc, char** argv) {
   add(addFlattenCommand(app, g));
   add(addExportCommand(app, g));
   add(addApplyCommand(app, g));
+  add(addBenchCommand(app, g));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

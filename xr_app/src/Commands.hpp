@@ -23,6 +23,7 @@ CommandRun addDemoCommand(CLI::App& app, const GlobalOptions& g);
 CommandRun addFlattenCommand(CLI::App& app, const GlobalOptions& g);
 CommandRun addExportCommand(CLI::App& app, const GlobalOptions& g);
 CommandRun addApplyCommand(CLI::App& app, const GlobalOptions& g);
+CommandRun addBenchCommand(CLI::App& app, const GlobalOptions& g);
 // `thinvol` with no subcommand: the main job on the built-in demo.
 Result<int> runMainJob(const GlobalOptions& g);
 
