@@ -179,6 +179,22 @@ TEST_F(ThinPassTest, PerspectiveViewMatchesCpuReference) {
 
 // The same scroll stored as uint16, int16 and float32 (values and windows
 // scaled alike) renders like the CPU reference of that volume.
+TEST_F(ThinPassTest, VertexOverlayMatchesCpuReference) {
+  // The per-vertex overlay (distortion, crossing, selection maps) is
+  // composited over the thin view identically on both renderers.
+  const Phantom& ph = cachedPhantom("dome");
+  Shell shell = Shell::build(ph.mesh, ph.meta.front, ph.meta.back);
+  shell.overlay.resize(shell.vertexCount());
+  for (std::size_t v = 0; v < shell.vertexCount(); ++v) {
+    float a = float(v % 7) / 10.0f;  // varying opacity, premultiplied colour
+    shell.overlay[v] = glm::vec4(a * 0.9f, a * 0.2f * float(v % 3), a * 0.5f, a);
+  }
+  Comparison c = compare(ph.volume, shell, fitCamera(shell, 96), phantomParams(ph, RenderMode::Dvr),
+                         "dome_overlay");
+  EXPECT_LE(c.rmse, kMaxRmse);
+  EXPECT_LE(c.outlierFraction, kMaxOutlierFraction);
+}
+
 TEST_F(ThinPassTest, EveryVoxelTypeMatchesCpuReference) {
   const Phantom& ph = cachedPhantom("scroll");
   Shell shell = Shell::build(ph.mesh, ph.meta.front, ph.meta.back);
