@@ -1,4 +1,4 @@
-# renderer: the Vulkan renderer (thin pass, later the classical pass, stereo
+# renderer: the Vulkan renderer (thin and classical passes, later stereo
 # and the window/XR targets). Depends on scene only; no OpenXR, GLFW or ImGui
 # header here: the XR app and the window hand it images and creation hooks.
 include(${PROJECT_SOURCE_DIR}/cmake/Shaders.cmake)
@@ -16,5 +16,8 @@ target_compile_options(thinvol_renderer PRIVATE -Wno-missing-field-initializers)
 set(THINVOL_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders)
 thinvol_add_shaders(thinvol_renderer
   SOURCES ${THINVOL_SHADER_DIR}/thin.vert ${THINVOL_SHADER_DIR}/thin.frag
+          ${THINVOL_SHADER_DIR}/classical.vert ${THINVOL_SHADER_DIR}/classical.frag
+          ${THINVOL_SHADER_DIR}/classical_surface.vert ${THINVOL_SHADER_DIR}/classical_surface.frag
   DEPENDS ${THINVOL_SHADER_DIR}/thin_common.glsl ${THINVOL_SHADER_DIR}/volume_sampling.glsl
+          ${THINVOL_SHADER_DIR}/classical_common.glsl
           ${THINVOL_SHADER_DIR}/march.glsl)

@@ -27,7 +27,11 @@ Result<GpuImage> GpuImage::create(const Device& device, MemoryAllocator& allocat
   viewInfo.image = raw;
   viewInfo.viewType = viewType;
   viewInfo.format = info.format;
-  viewInfo.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  const bool depth = info.format == VK_FORMAT_D32_SFLOAT || info.format == VK_FORMAT_D16_UNORM ||
+                     info.format == VK_FORMAT_X8_D24_UNORM_PACK32;
+  viewInfo.subresourceRange = {
+      VkImageAspectFlags(depth ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT), 0, 1, 0,
+      1};
   VkImageView view = VK_NULL_HANDLE;
   CHECK_VK(vkCreateImageView(device.handle(), &viewInfo, nullptr, &view));
   img.view_ = DeviceHandle<VkImageView>(device.handle(), view, vkDestroyImageView);

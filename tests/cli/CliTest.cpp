@@ -179,6 +179,23 @@ TEST_F(Cli, MalformedMeshes) {
   expectOneErrorLine(check(c2, col), "col.obj", "");
 }
 
+// --context renders on the GPU by default (the CPU where there is no
+// device, with a warning); the picture equals --cpu's within the renderer
+// tests' bound (a few silhouette pixels may differ).
+TEST_F(Cli, ContextRenderEqualsCpuReference) {
+  fs::path gpu = dir / "context_gpu.png", cpu = dir / "context_cpu.png";
+  RunResult r =
+      run({"render", "--demo", "dome", "--context", "--size", "64x48", "-o", gpu.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run(
+      {"render", "--cpu", "--demo", "dome", "--context", "--size", "64x48", "-o", cpu.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto a = thinvol::readPngRGBA(gpu);
+  auto b = thinvol::readPngRGBA(cpu);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_LE(thinvol::compareImages(*a, *b).rmse, 2.0);
+}
+
 TEST_F(Cli, RenderWritesPng) {
   fs::path out = dir / "thin.png";
   RunResult r =

@@ -31,11 +31,12 @@ struct Backend {
   int device = -1;   // --device N; -1: the best available
 };
 
-// The thin view on the GPU. An empty result (no error) means "use the CPU":
-// no Vulkan device, or a volume the GPU cannot hold yet; both warn once.
-Result<std::optional<ImageRGBA>> renderThinGpu(const LoadedScene& scene, const Shell& shell,
-                                               const ResolvedView& view, const Backend& backend,
-                                               bool timing, const GlobalOptions& g) {
+// The thin view (or with --context the classical view) on the GPU. An empty
+// result (no error) means "use the CPU": no Vulkan device, or a volume the
+// GPU cannot hold yet; both warn once.
+Result<std::optional<ImageRGBA>> renderGpu(const LoadedScene& scene, const Shell& shell,
+                                           const ResolvedView& view, const Backend& backend,
+                                           bool timing, const GlobalOptions& g) {
   gpu::RendererOptions ro;
   ro.device.deviceIndex = backend.device;
   auto renderer = gpu::Renderer::create(ro);
@@ -50,7 +51,8 @@ Result<std::optional<ImageRGBA>> renderThinGpu(const LoadedScene& scene, const S
   if (auto r = (*renderer)->setVolume(scene.volume); !r) return fallBack(r.error());
   if (auto r = (*renderer)->setShell(shell); !r) return fallBack(r.error());
   gpu::GpuRenderStats stats;
-  auto image = (*renderer)->renderThin(view.camera, view.params, &stats);
+  auto image = view.context ? (*renderer)->renderClassical(view.camera, view.params, &stats)
+                            : (*renderer)->renderThin(view.camera, view.params, &stats);
   if (!image) return fallBack(image.error());
   if (timing) {
     if (stats.gpuMs >= 0.0)
@@ -73,11 +75,10 @@ Result<int> renderToFile(LoadedScene& scene, const ResolvedView& view, const std
   Progress progress("render", g.quiet);
   ro.progress = [&](double f) { progress.update(f); };
   CpuRenderStats stats;
-  // The thin view runs on the GPU unless --cpu; the classical view (--context)
-  // is still the CPU reference's alone.
+  // Both views run on the GPU unless --cpu.
   std::optional<ImageRGBA> gpuImage;
-  if (!backend.cpu && !view.context) {
-    auto r = renderThinGpu(scene, shell, view, backend, timing, g);
+  if (!backend.cpu) {
+    auto r = renderGpu(scene, shell, view, backend, timing, g);
     if (!r) return r.error();
     gpuImage = std::move(*r);
   }

@@ -23,6 +23,8 @@ class OffscreenTarget {
   int width() const { return width_; }
   int height() const { return height_; }
   VkFramebuffer framebuffer() const { return framebuffer_.get(); }
+  // For passes that build their own framebuffer around the colour image.
+  VkImageView colorView() const { return color_.view(); }
   // Records the copy of the colour image (in TRANSFER_SRC_OPTIMAL, as the
   // render pass leaves it) into the host buffer.
   void recordReadback(VkCommandBuffer cmd) const;

@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include "renderer/ClassicalPass.hpp"
 #include "renderer/Device.hpp"
 #include "renderer/Instance.hpp"
 #include "renderer/MemoryAllocator.hpp"
@@ -56,6 +57,10 @@ class Renderer {
   // The thin view (paper Sect. 5.1) of the current volume and shell.
   Result<ImageRGBA> renderThin(const Camera& camera, const RenderParams& params,
                                GpuRenderStats* stats = nullptr);
+  // The classical view (`--context`) of the current volume, with the shell's
+  // M_curv drawn inside it when params.drawSurface (renderClassicalCpu's rules).
+  Result<ImageRGBA> renderClassical(const Camera& camera, const RenderParams& params,
+                                    GpuRenderStats* stats = nullptr);
 
   const Instance& instance() const { return *instance_; }
   const Device& device() const { return *device_; }
@@ -69,15 +74,19 @@ class Renderer {
   std::unique_ptr<Device> device_;
   std::unique_ptr<MemoryAllocator> allocator_;
   std::unique_ptr<ThinPass> thin_;
+  std::unique_ptr<ClassicalPass> classical_;
   std::optional<VolumeTexture> volume_;
   std::optional<ShellGeometry> shell_;
   std::optional<OffscreenTarget> target_;
+
+  Result<void> ensureTarget(const Camera& camera);
 
   // The volume's physical space, kept from setVolume.
   glm::ivec3 dims_{0};
   glm::dvec3 origin_{0.0}, centre_{0.0};
   glm::dmat3 indexFromPhysical_{1.0};
   double minSpacing_ = 1.0;
+  double boxRadius_ = 0.0;      // the volume box lies within this distance of its centre
   FrameTolerances tolerances_;  // the shell's, for the per-fragment frame
 };
 
