@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "PassSetup.hpp"
 #include "ThinUniforms.hpp"
 #include "renderer/VulkanCheck.hpp"
 // SPIR-V compiled at build time from shaders/thin.{vert,frag} (cmake/Shaders.cmake).
@@ -12,17 +13,6 @@
 namespace thinvol::gpu {
 
 namespace {
-
-DeviceHandle<VkShaderModule> shaderModule(const Device& device, const std::uint32_t* code,
-                                          std::size_t bytes, const char* name) {
-  VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  info.codeSize = bytes;
-  info.pCode = code;
-  VkShaderModule m = VK_NULL_HANDLE;
-  CHECK_VK(vkCreateShaderModule(device.handle(), &info, nullptr, &m));
-  device.setName(m, VK_OBJECT_TYPE_SHADER_MODULE, name);
-  return DeviceHandle<VkShaderModule>(device.handle(), m, vkDestroyShaderModule);
-}
 
 DeviceHandle<VkRenderPass> colorRenderPass(const Device& device) {
   VkAttachmentDescription color{};
@@ -70,7 +60,6 @@ DeviceHandle<VkRenderPass> colorRenderPass(const Device& device) {
 }  // namespace
 
 ThinPass::ThinPass(const Device& device, MemoryAllocator& allocator) : device_(device) {
-  const VkDevice d = device.handle();
   VkFormatProperties fp;
   vkGetPhysicalDeviceFormatProperties(device.physical(), OffscreenTarget::kFormat, &fp);
   CHECK_MSG(fp.optimalTilingFeatures & VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT,
@@ -84,57 +73,21 @@ ThinPass::ThinPass(const Device& device, MemoryAllocator& allocator) : device_(d
   bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
                  nullptr};
   bindings[2] = {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
-  VkDescriptorSetLayoutCreateInfo sl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  sl.bindingCount = std::uint32_t(bindings.size());
-  sl.pBindings = bindings.data();
-  VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
-  CHECK_VK(vkCreateDescriptorSetLayout(d, &sl, nullptr, &setLayout));
-  setLayout_ = DeviceHandle<VkDescriptorSetLayout>(d, setLayout, vkDestroyDescriptorSetLayout);
-  device.setName(setLayout, VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, "thin pass set layout");
-
-  VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  pl.setLayoutCount = 1;
-  pl.pSetLayouts = &setLayout;
-  VkPipelineLayout layout = VK_NULL_HANDLE;
-  CHECK_VK(vkCreatePipelineLayout(d, &pl, nullptr, &layout));
-  pipelineLayout_ = DeviceHandle<VkPipelineLayout>(d, layout, vkDestroyPipelineLayout);
-  device.setName(layout, VK_OBJECT_TYPE_PIPELINE_LAYOUT, "thin pass pipeline layout");
+  DescriptorSetup descriptors = singleDescriptorSet(device, bindings, "thin pass");
+  setLayout_ = std::move(descriptors.setLayout);
+  pipelineLayout_ = std::move(descriptors.pipelineLayout);
+  pool_ = std::move(descriptors.pool);
+  set_ = descriptors.set;
 
   vert_ = shaderModule(device, thin_vert_spv, sizeof(thin_vert_spv), "thin.vert");
   frag_ = shaderModule(device, thin_frag_spv, sizeof(thin_frag_spv), "thin.frag");
-
-  std::array<VkDescriptorPoolSize, 3> sizes{{{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
-                                             {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1},
-                                             {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}}};
-  VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  dp.maxSets = 1;
-  dp.poolSizeCount = std::uint32_t(sizes.size());
-  dp.pPoolSizes = sizes.data();
-  VkDescriptorPool pool = VK_NULL_HANDLE;
-  CHECK_VK(vkCreateDescriptorPool(d, &dp, nullptr, &pool));
-  pool_ = DeviceHandle<VkDescriptorPool>(d, pool, vkDestroyDescriptorPool);
-  device.setName(pool, VK_OBJECT_TYPE_DESCRIPTOR_POOL, "thin pass descriptor pool");
-  VkDescriptorSetAllocateInfo ds{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  ds.descriptorPool = pool;
-  ds.descriptorSetCount = 1;
-  ds.pSetLayouts = &setLayout;
-  CHECK_VK(vkAllocateDescriptorSets(d, &ds, &set_));
-  device.setName(set_, VK_OBJECT_TYPE_DESCRIPTOR_SET, "thin pass descriptor set");
 
   uniforms_ =
       Buffer::create(device, allocator, sizeof(ThinUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
                      MemoryUsage::Upload, "thin pass uniforms")
           .value();
 
-  if (device.timestampValidBits() > 0) {
-    VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
-    q.queryType = VK_QUERY_TYPE_TIMESTAMP;
-    q.queryCount = 2;
-    VkQueryPool qp = VK_NULL_HANDLE;
-    CHECK_VK(vkCreateQueryPool(d, &q, nullptr, &qp));
-    queries_ = DeviceHandle<VkQueryPool>(d, qp, vkDestroyQueryPool);
-    device.setName(qp, VK_OBJECT_TYPE_QUERY_POOL, "thin pass timestamps");
-  }
+  queries_ = timestampQueries(device, "thin pass");
 }
 
 ThinPass::~ThinPass() = default;

@@ -1,0 +1,73 @@
+#include "PassSetup.hpp"
+
+#include <vector>
+
+#include "renderer/VulkanCheck.hpp"
+
+namespace thinvol::gpu {
+
+DeviceHandle<VkShaderModule> shaderModule(const Device& device, const std::uint32_t* code,
+                                          std::size_t bytes, const char* name) {
+  VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  info.codeSize = bytes;
+  info.pCode = code;
+  VkShaderModule m = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateShaderModule(device.handle(), &info, nullptr, &m));
+  device.setName(m, VK_OBJECT_TYPE_SHADER_MODULE, name);
+  return DeviceHandle<VkShaderModule>(device.handle(), m, vkDestroyShaderModule);
+}
+
+DescriptorSetup singleDescriptorSet(const Device& device,
+                                    std::span<const VkDescriptorSetLayoutBinding> bindings,
+                                    const std::string& name) {
+  const VkDevice d = device.handle();
+  DescriptorSetup s;
+  VkDescriptorSetLayoutCreateInfo sl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  sl.bindingCount = std::uint32_t(bindings.size());
+  sl.pBindings = bindings.data();
+  VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateDescriptorSetLayout(d, &sl, nullptr, &setLayout));
+  s.setLayout = DeviceHandle<VkDescriptorSetLayout>(d, setLayout, vkDestroyDescriptorSetLayout);
+  device.setName(setLayout, VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, (name + " set layout").c_str());
+
+  VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  pl.setLayoutCount = 1;
+  pl.pSetLayouts = &setLayout;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  CHECK_VK(vkCreatePipelineLayout(d, &pl, nullptr, &layout));
+  s.pipelineLayout = DeviceHandle<VkPipelineLayout>(d, layout, vkDestroyPipelineLayout);
+  device.setName(layout, VK_OBJECT_TYPE_PIPELINE_LAYOUT, (name + " pipeline layout").c_str());
+
+  std::vector<VkDescriptorPoolSize> sizes;
+  for (const VkDescriptorSetLayoutBinding& b : bindings)
+    sizes.push_back({b.descriptorType, b.descriptorCount});
+  VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  dp.maxSets = 1;
+  dp.poolSizeCount = std::uint32_t(sizes.size());
+  dp.pPoolSizes = sizes.data();
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateDescriptorPool(d, &dp, nullptr, &pool));
+  s.pool = DeviceHandle<VkDescriptorPool>(d, pool, vkDestroyDescriptorPool);
+  device.setName(pool, VK_OBJECT_TYPE_DESCRIPTOR_POOL, (name + " descriptor pool").c_str());
+
+  VkDescriptorSetAllocateInfo ds{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  ds.descriptorPool = pool;
+  ds.descriptorSetCount = 1;
+  ds.pSetLayouts = &setLayout;
+  CHECK_VK(vkAllocateDescriptorSets(d, &ds, &s.set));
+  device.setName(s.set, VK_OBJECT_TYPE_DESCRIPTOR_SET, (name + " descriptor set").c_str());
+  return s;
+}
+
+DeviceHandle<VkQueryPool> timestampQueries(const Device& device, const std::string& name) {
+  if (device.timestampValidBits() == 0) return {};
+  VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+  q.queryType = VK_QUERY_TYPE_TIMESTAMP;
+  q.queryCount = 2;
+  VkQueryPool qp = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateQueryPool(device.handle(), &q, nullptr, &qp));
+  device.setName(qp, VK_OBJECT_TYPE_QUERY_POOL, (name + " timestamps").c_str());
+  return DeviceHandle<VkQueryPool>(device.handle(), qp, vkDestroyQueryPool);
+}
+
+}  // namespace thinvol::gpu
