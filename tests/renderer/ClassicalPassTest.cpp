@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "RendererTestUtil.hpp"
 #include "TestPhantoms.hpp"
 #include "renderer/Renderer.hpp"
 #include "scene/CpuRenderer.hpp"
@@ -23,34 +24,8 @@ namespace {
 constexpr double kMaxRmse = 2.0;
 constexpr double kMaxOutlierFraction = 0.01;
 
-Renderer* sharedRenderer(std::string* why) {
-  static std::string reason;
-  static std::unique_ptr<Renderer> renderer = [] {
-    RendererOptions o;
-    o.instance.validation = true;  // tests always validate, whatever the build type
-    auto r = Renderer::create(o);
-    if (!r) {
-      reason = r.error().message();
-      return std::unique_ptr<Renderer>();
-    }
-    return std::move(*r);
-  }();
-  *why = reason;
-  return renderer.get();
-}
-
-// GoldenImageTest's ClassicalView camera: perspective, from the front-left-top.
 Camera classicalCamera(const Volume& v) {
-  glm::dvec3 a = v.indexToPhysical(glm::dvec3(0.0));
-  glm::dvec3 b = v.indexToPhysical(glm::dvec3(v.dims() - glm::ivec3(1)));
-  Camera cam;
-  cam.width = 96;
-  cam.height = 72;
-  cam.target = 0.5 * (a + b);
-  cam.eye = cam.target + 1.9 * glm::length(b - a) * glm::normalize(glm::dvec3(0.55, -1.0, 0.45));
-  cam.up = {0, 0, 1};
-  cam.fovYDegrees = 35;
-  return cam;
+  return test::classicalTestCamera(v);
 }
 
 struct Variant {
@@ -59,21 +34,8 @@ struct Variant {
   bool crop;
 };
 
-class ClassicalPassTest : public ::testing::Test {
+class ClassicalPassTest : public test::ValidatedRendererTest {
  protected:
-  void SetUp() override {
-    std::string why;
-    renderer_ = sharedRenderer(&why);
-    if (!renderer_) GTEST_SKIP() << "no Vulkan device: " << why;
-    warnings0_ = renderer_->instance().warningCount();
-    errors0_ = renderer_->instance().errorCount();
-  }
-  void TearDown() override {
-    if (!renderer_) return;
-    EXPECT_EQ(renderer_->instance().warningCount(), warnings0_) << "validation warnings";
-    EXPECT_EQ(renderer_->instance().errorCount(), errors0_) << "validation errors";
-  }
-
   void expectMatch(const Volume& volume, const Shell& shell, const Camera& camera,
                    const RenderParams& params, const std::string& name) {
     GpuRenderStats stats;
@@ -109,9 +71,6 @@ class ClassicalPassTest : public ::testing::Test {
     EXPECT_LE(d.rmse, kMaxRmse) << name << ": max abs " << d.maxAbs;
     EXPECT_LE(fraction, kMaxOutlierFraction) << name;
   }
-
-  Renderer* renderer_ = nullptr;
-  std::uint32_t warnings0_ = 0, errors0_ = 0;
 };
 
 class ClassicalPassPhantomTest : public ClassicalPassTest,

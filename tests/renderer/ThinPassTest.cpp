@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <map>
 
+#include "RendererTestUtil.hpp"
 #include "TestPhantoms.hpp"
 #include "renderer/Renderer.hpp"
 #include "scene/CpuRenderer.hpp"
@@ -37,39 +38,8 @@ fs::path outputDir() {
   return test::testOutputDir();
 }
 
-// One renderer for the whole binary (instance + device creation is slow on
-// lavapipe with validation). Null when no Vulkan device exists.
-Renderer* sharedRenderer(std::string* why = nullptr) {
-  static std::string reason;
-  static std::unique_ptr<Renderer> renderer = [] {
-    RendererOptions o;
-    o.instance.validation = true;  // tests always validate, whatever the build type
-    auto r = Renderer::create(o);
-    if (!r) {
-      reason = r.error().message();
-      return std::unique_ptr<Renderer>();
-    }
-    return std::move(*r);
-  }();
-  if (why) *why = reason;
-  return renderer.get();
-}
-
-class ThinPassTest : public ::testing::Test {
+class ThinPassTest : public test::ValidatedRendererTest {
  protected:
-  void SetUp() override {
-    std::string why;
-    renderer_ = sharedRenderer(&why);
-    if (!renderer_) GTEST_SKIP() << "no Vulkan device: " << why;
-    warnings0_ = renderer_->instance().warningCount();
-    errors0_ = renderer_->instance().errorCount();
-  }
-  void TearDown() override {
-    if (!renderer_) return;
-    EXPECT_EQ(renderer_->instance().warningCount(), warnings0_) << "validation warnings";
-    EXPECT_EQ(renderer_->instance().errorCount(), errors0_) << "validation errors";
-  }
-
   // GPU vs CPU for one view; writes both and a diff on failure.
   Comparison compare(const Volume& volume, const Shell& shell, const Camera& camera,
                      const RenderParams& params, const std::string& name) {
@@ -124,9 +94,6 @@ class ThinPassTest : public ::testing::Test {
     shell.flatBounds(lo, hi);
     return Camera::fit(lo, hi, width, Camera::fitHeight(lo, hi, width));
   }
-
-  Renderer* renderer_ = nullptr;
-  std::uint32_t warnings0_ = 0, errors0_ = 0;
 };
 
 TEST_F(ThinPassTest, ValidationLayerIsOn) {

@@ -80,15 +80,7 @@ TEST_P(GoldenImages, ClassicalView) {
   const Phantom& ph = cachedPhantom(GetParam());
   Shell shell = Shell::build(ph.mesh, ph.meta.front, ph.meta.back);
   const Volume& v = ph.volume;
-  glm::dvec3 a = v.indexToPhysical(glm::dvec3(0.0));
-  glm::dvec3 b = v.indexToPhysical(glm::dvec3(v.dims() - glm::ivec3(1)));
-  Camera cam;
-  cam.width = 96;
-  cam.height = 72;
-  cam.target = 0.5 * (a + b);
-  cam.eye = cam.target + 1.9 * glm::length(b - a) * glm::normalize(glm::dvec3(0.55, -1.0, 0.45));
-  cam.up = {0, 0, 1};
-  cam.fovYDegrees = 35;
+  Camera cam = test::classicalTestCamera(v);
   RenderParams p;
   p.tfMin = ph.meta.tfMin;
   p.tfMax = ph.meta.tfMax;

@@ -7,6 +7,7 @@
 #include <map>
 #include <string>
 
+#include "scene/Camera.hpp"
 #include "scene/Phantoms.hpp"
 
 namespace thinvol::test {
@@ -24,6 +25,21 @@ inline std::filesystem::path testOutputDir() {
       d ? std::filesystem::path(d) : std::filesystem::temp_directory_path() / "thinvol-test-output";
   std::filesystem::create_directories(p);
   return p;
+}
+
+// The classical view the golden images and the GPU tests use: perspective,
+// from the front-left-top, the whole volume box in view, 96 x 72.
+inline Camera classicalTestCamera(const Volume& v) {
+  glm::dvec3 a = v.indexToPhysical(glm::dvec3(0.0));
+  glm::dvec3 b = v.indexToPhysical(glm::dvec3(v.dims() - glm::ivec3(1)));
+  Camera cam;
+  cam.width = 96;
+  cam.height = 72;
+  cam.target = 0.5 * (a + b);
+  cam.eye = cam.target + 1.9 * glm::length(b - a) * glm::normalize(glm::dvec3(0.55, -1.0, 0.45));
+  cam.up = {0, 0, 1};
+  cam.fovYDegrees = 35;
+  return cam;
 }
 
 }  // namespace thinvol::test
