@@ -239,6 +239,7 @@ TEST_F(Cli, DocsListEveryOption) {
       EXPECT_NE(doc.find("`" + opt), std::string::npos)
           << sub << " " << opt << " missing in docs/cli.md";
     }
+    EXPECT_NE(doc.find("## `thinvol " + std::string(sub)), std::string::npos) << sub;
   }
 }
 

@@ -201,25 +201,4 @@ TEST_F(FlattenCli, ObjExportRoundTripsThroughFlatFromUV) {
   EXPECT_EQ(rr.code, 0) << rr.err;
 }
 
-// docs/cli.md lists every option of the new subcommands (render's new
-// options are covered by the general test in CliTest.cpp).
-TEST_F(FlattenCli, DocsListEveryOption) {
-  std::string doc = thinvol::test::slurp(fs::path(THINVOL_SOURCE_DIR) / "docs" / "cli.md");
-  ASSERT_FALSE(doc.empty());
-  for (const char* sub : {"flatten", "export"}) {
-    RunResult h = run({sub, "--help"});
-    EXPECT_EQ(h.code, 0);
-    std::size_t pos = 0;
-    while ((pos = h.out.find("--", pos)) != std::string::npos) {
-      std::size_t end = h.out.find_first_of(" ,=\n", pos);
-      std::string opt = h.out.substr(pos, end - pos);
-      pos = end;
-      if (opt == "--help") continue;
-      EXPECT_NE(doc.find("`" + opt), std::string::npos)
-          << sub << " " << opt << " missing in docs/cli.md";
-    }
-    EXPECT_NE(doc.find("## `thinvol " + std::string(sub)), std::string::npos) << sub;
-  }
-}
-
 }  // namespace

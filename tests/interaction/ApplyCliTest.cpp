@@ -243,25 +243,6 @@ TEST_F(ApplyCli, FileInputsAreRecordedAndChecked) {
                      (out / "session.json").string(), "changed since the session was saved");
 }
 
-// docs/cli.md lists every option of `apply --help`.
-TEST_F(ApplyCli, DocsListEveryOption) {
-  fs::path doc = fs::path(__FILE__).parent_path().parent_path().parent_path() / "docs" / "cli.md";
-  std::string text = slurp(doc);
-  ASSERT_FALSE(text.empty()) << doc;
-  RunResult h = run({"apply", "--help"});
-  ASSERT_EQ(h.code, 0);
-  std::size_t pos = 0, seen = 0;
-  while ((pos = h.out.find("--", pos)) != std::string::npos) {
-    std::size_t end = h.out.find_first_of(" ,=\n", pos);
-    std::string opt = h.out.substr(pos, end - pos);
-    pos = end;
-    if (opt == "--help") continue;
-    ++seen;
-    EXPECT_NE(text.find("`" + opt), std::string::npos) << opt << " missing in docs/cli.md";
-  }
-  EXPECT_GT(seen, 10u);
-}
-
 }  // namespace
 
 }  // namespace thinvol::test
