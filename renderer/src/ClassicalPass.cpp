@@ -261,23 +261,16 @@ Result<void> ClassicalPass::ensureFramebuffer(const OffscreenTarget& target) {
       height_ == target.height())
     return {};
   framebuffer_.reset();
-  VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
-  info.imageType = VK_IMAGE_TYPE_2D;
-  info.extent = {std::uint32_t(target.width()), std::uint32_t(target.height()), 1};
-  info.mipLevels = 1;
-  info.arrayLayers = 1;
-  info.samples = VK_SAMPLE_COUNT_1_BIT;
-  info.tiling = VK_IMAGE_TILING_OPTIMAL;
-  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  info.format = kHitFormat;
-  info.usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_INPUT_ATTACHMENT_BIT;
+  const VkExtent3D extent{std::uint32_t(target.width()), std::uint32_t(target.height()), 1};
+  VkImageCreateInfo info =
+      imageInfo(VK_IMAGE_TYPE_2D, kHitFormat, extent,
+                VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_INPUT_ATTACHMENT_BIT);
   hit_ = GpuImage();
   auto hit = GpuImage::create(device_, allocator_, info, VK_IMAGE_VIEW_TYPE_2D, "classical hit");
   if (!hit) return hit.error();
   hit_ = std::move(*hit);
-  info.format = kDepthFormat;
-  info.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT;
+  info = imageInfo(VK_IMAGE_TYPE_2D, kDepthFormat, extent,
+                   VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
   depth_ = GpuImage();
   auto depth =
       GpuImage::create(device_, allocator_, info, VK_IMAGE_VIEW_TYPE_2D, "classical depth");

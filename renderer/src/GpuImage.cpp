@@ -4,6 +4,22 @@
 
 namespace thinvol::gpu {
 
+VkImageCreateInfo imageInfo(VkImageType type, VkFormat format, VkExtent3D extent,
+                            VkImageUsageFlags usage) {
+  VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+  info.imageType = type;
+  info.format = format;
+  info.extent = extent;
+  info.mipLevels = 1;
+  info.arrayLayers = 1;
+  info.samples = VK_SAMPLE_COUNT_1_BIT;
+  info.tiling = VK_IMAGE_TILING_OPTIMAL;
+  info.usage = usage;
+  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  return info;
+}
+
 Result<GpuImage> GpuImage::create(const Device& device, MemoryAllocator& allocator,
                                   const VkImageCreateInfo& info, VkImageViewType viewType,
                                   const std::string& name) {

@@ -19,17 +19,9 @@ Result<OffscreenTarget> OffscreenTarget::create(const Device& device, MemoryAllo
   OffscreenTarget t;
   t.width_ = width;
   t.height_ = height;
-  VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
-  info.imageType = VK_IMAGE_TYPE_2D;
-  info.format = kFormat;
-  info.extent = {std::uint32_t(width), std::uint32_t(height), 1};
-  info.mipLevels = 1;
-  info.arrayLayers = 1;
-  info.samples = VK_SAMPLE_COUNT_1_BIT;
-  info.tiling = VK_IMAGE_TILING_OPTIMAL;
-  info.usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  VkImageCreateInfo info =
+      imageInfo(VK_IMAGE_TYPE_2D, kFormat, {std::uint32_t(width), std::uint32_t(height), 1},
+                VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
   auto color = GpuImage::create(device, allocator, info, VK_IMAGE_VIEW_TYPE_2D, "offscreen colour");
   if (!color) return color.error();
   t.color_ = std::move(*color);

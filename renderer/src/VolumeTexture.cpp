@@ -58,17 +58,9 @@ Result<VolumeTexture> VolumeTexture::upload(const Device& device, MemoryAllocato
   tex.hardwareFilter_ =
       fp.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT;
 
-  VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
-  info.imageType = VK_IMAGE_TYPE_3D;
-  info.format = format;
-  info.extent = {std::uint32_t(d.x), std::uint32_t(d.y), std::uint32_t(d.z)};
-  info.mipLevels = 1;
-  info.arrayLayers = 1;
-  info.samples = VK_SAMPLE_COUNT_1_BIT;
-  info.tiling = VK_IMAGE_TILING_OPTIMAL;
-  info.usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
-  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  VkImageCreateInfo info = imageInfo(VK_IMAGE_TYPE_3D, format,
+                                     {std::uint32_t(d.x), std::uint32_t(d.y), std::uint32_t(d.z)},
+                                     VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT);
   auto img = GpuImage::create(device, allocator, info, VK_IMAGE_VIEW_TYPE_3D, "volume texture");
   if (!img) {
     if (img.error().what == "out of GPU memory")

@@ -8,6 +8,11 @@
 
 namespace thinvol::gpu {
 
+// The description every image of ours shares: one mip level, one layer, one
+// sample, optimal tiling, exclusive, undefined initial layout.
+VkImageCreateInfo imageInfo(VkImageType type, VkFormat format, VkExtent3D extent,
+                            VkImageUsageFlags usage);
+
 class GpuImage {
  public:
   GpuImage() = default;
