@@ -27,9 +27,18 @@ struct RenderParams {
   double opacityScale = 1.0;
   double earlyTerminationAlpha = 0.995;  // stop a DVR ray above this opacity
   int isoRefinement = 10;                // bisection steps for iso hits
+  // dvr with a pre-integrated transfer function (`--preintegrated`).
+  bool preintegrated = false;
+  // Thin view: front/back scaled by 1/|r̄·n̄| (clamped), a view-independent
+  // slab thickness (`--constant-thickness`; the paper's §7 limitation).
+  bool constantThickness = false;
+  // Skip bricks whose value range cannot contribute (`--no-ess` turns it off;
+  // the image is the same either way, only the time differs).
+  bool emptySpaceSkipping = true;
   // Classical view only.
   std::optional<Box> crop;  // physical, axis-aligned
   bool drawSurface = true;  // M_curv drawn inside the box
+  bool wireframe = false;   // M_curv's edges drawn over the surface (`--wireframe`)
 };
 
 // Transfer function of dvr (grey ramp over the window): opacity per voxel length.
