@@ -17,7 +17,9 @@ set(THINVOL_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders)
 thinvol_add_shaders(thinvol_renderer
   SOURCES ${THINVOL_SHADER_DIR}/thin.vert ${THINVOL_SHADER_DIR}/thin.frag
           ${THINVOL_SHADER_DIR}/classical.vert ${THINVOL_SHADER_DIR}/classical.frag
-          ${THINVOL_SHADER_DIR}/classical_surface.vert ${THINVOL_SHADER_DIR}/classical_surface.frag
+          ${THINVOL_SHADER_DIR}/classical_surface.vert ${THINVOL_SHADER_DIR}/classical_surface.geom
+          ${THINVOL_SHADER_DIR}/classical_surface.frag ${THINVOL_SHADER_DIR}/present.vert
+          ${THINVOL_SHADER_DIR}/present.frag
   DEPENDS ${THINVOL_SHADER_DIR}/thin_common.glsl ${THINVOL_SHADER_DIR}/volume_sampling.glsl
           ${THINVOL_SHADER_DIR}/classical_common.glsl
-          ${THINVOL_SHADER_DIR}/march.glsl)
+          ${THINVOL_SHADER_DIR}/march.glsl ${THINVOL_SHADER_DIR}/views.glsl)

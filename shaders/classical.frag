@@ -8,6 +8,7 @@
 #include "classical_common.glsl"
 #include "volume_sampling.glsl"
 #include "march.glsl"
+#include "views.glsl"
 
 layout(input_attachment_index = 0, set = 0, binding = 3) uniform subpassInput surfaceHit;
 
@@ -31,15 +32,16 @@ bool clipToCrop(vec3 o, vec3 d, inout float t0, inout float t1) {
 
 void main() {
   // Pixel centres in NDC, +y up, row 0 at the top (Camera::rayThrough).
-  float ndcX = 2.0 * gl_FragCoord.x / P.viewport.x - 1.0;
-  float ndcY = 1.0 - 2.0 * gl_FragCoord.y / P.viewport.y;
+  ViewData view = V.views[viewIndex()];
+  float ndcX = 2.0 * gl_FragCoord.x / view.viewport.x - 1.0;
+  float ndcY = 1.0 - 2.0 * gl_FragCoord.y / view.viewport.y;
   vec3 origin, dir;
-  if (P.eye.w > 0.5) {
-    origin = P.eye.xyz;
-    dir = normalize(P.forward.xyz + ndcX * P.right.xyz + ndcY * P.up.xyz);
+  if (view.eye.w > 0.5) {
+    origin = view.eye.xyz;
+    dir = normalize(view.rayForward.xyz + ndcX * view.right.xyz + ndcY * view.up.xyz);
   } else {
-    origin = P.eye.xyz + ndcX * P.right.xyz + ndcY * P.up.xyz;
-    dir = P.forward.xyz;
+    origin = view.eye.xyz + ndcX * view.right.xyz + ndcY * view.up.xyz;
+    dir = view.forward.xyz;
   }
   Segment s;
   s.anchorIdx = mat3(P.indexFromPhysical) * origin + P.centreIndex.xyz;
@@ -58,7 +60,7 @@ void main() {
     // opacity past early termination.
     bool isoMode = P.mode.x == kModeIso || P.mode.x == kModeIsoDistance;
     bool opaque = isoMode ? c.a > 0.0 : (P.mode.x == kModeDvr && c.a >= P.march.z);
-    if (onSurface && !opaque) c += (1.0 - c.a) * vec4(P.surfaceColor.rgb * hit.y, 1.0);
+    if (onSurface && !opaque) c += (1.0 - c.a) * vec4(hit.yzw, 1.0);
   }
   outColor = finite4(c) ? clamp(c, vec4(0.0), vec4(1.0)) : vec4(0.0);
 }

@@ -7,6 +7,7 @@
 #include "thin_common.glsl"
 #include "volume_sampling.glsl"
 #include "march.glsl"
+#include "views.glsl"
 
 layout(location = 0) in vec3 vFlat;
 layout(location = 1) in vec3 vCurved;
@@ -58,7 +59,8 @@ bool finite4(vec4 c) { return !any(isnan(c)) && !any(isinf(c)); }
 void main() {
   mat3 cp = interpolatedFrame();
   // r̄: the view direction in M_flat's (= world) basis.
-  vec3 rbar = P.eye.w > 0.5 ? normalize(vFlat - P.eye.xyz) : P.forward.xyz;
+  ViewData view = V.views[viewIndex()];
+  vec3 rbar = view.eye.w > 0.5 ? normalize(vFlat - view.eye.xyz) : view.forward.xyz;
   vec3 r = normalize(cp * rbar);  // Eq. (7)
 
   Segment s;

@@ -1,8 +1,10 @@
 #version 450
-// Thin pass, vertex stage: M_flat is the proxy geometry; everything the
-// fragment needs is passed on for barycentric interpolation.
+// Thin pass, vertex stage: M_flat is the proxy geometry, projected with the
+// frame's view (gl_ViewIndex under multiview); everything the fragment needs
+// is passed on for barycentric interpolation.
 #extension GL_GOOGLE_include_directive : require
 #include "thin_common.glsl"
+#include "views.glsl"
 
 layout(location = 0) in vec3 inFlat;    // relative to M_flat's box centre
 layout(location = 1) in vec3 inCurved;  // relative to the volume centre
@@ -23,7 +25,7 @@ layout(location = 6) out vec4 vOverlay;
 layout(location = 7) flat out vec3 vN0;
 
 void main() {
-  gl_Position = P.clipFromFlat * vec4(inFlat, 1.0);
+  gl_Position = V.views[viewIndex()].clipFrom * vec4(inFlat, 1.0);
   vFlat = inFlat;
   vCurved = inCurved;
   vX = inX;

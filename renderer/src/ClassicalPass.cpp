@@ -5,11 +5,13 @@
 
 #include "ClassicalUniforms.hpp"
 #include "PassSetup.hpp"
+#include "ViewUniforms.hpp"
 #include "renderer/VulkanCheck.hpp"
 // SPIR-V compiled at build time from shaders/classical*.{vert,frag}.
 #include "classical.frag.h"
 #include "classical.vert.h"
 #include "classical_surface.frag.h"
+#include "classical_surface.geom.h"
 #include "classical_surface.vert.h"
 
 namespace thinvol::gpu {
@@ -19,7 +21,8 @@ namespace {
 constexpr VkFormat kHitFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
 
 // Attachments: 0 the target's colour, 1 the surface hit, 2 depth (of t).
-DeviceHandle<VkRenderPass> classicalRenderPass(const Device& device) {
+// viewMask 0: one view per render pass; 0b11: multiview over two layers.
+DeviceHandle<VkRenderPass> classicalRenderPass(const Device& device, std::uint32_t viewMask) {
   std::array<VkAttachmentDescription, 3> a{};
   for (auto& x : a) {
     x.samples = VK_SAMPLE_COUNT_1_BIT;
@@ -55,11 +58,12 @@ DeviceHandle<VkRenderPass> classicalRenderPass(const Device& device) {
   sp[1].colorAttachmentCount = 1;
   sp[1].pColorAttachments = &color;
 
-  std::array<VkSubpassDependency, 3> deps{};
-  // A previous frame's readback copy before this frame's writes.
+  std::array<VkSubpassDependency, 4> deps{};
+  // A previous frame's readback copy (or conversion into an external image)
+  // before this frame's writes.
   deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
   deps[0].dstSubpass = 1;
-  deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
+  deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
   deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
   deps[0].srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
   deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
@@ -78,6 +82,17 @@ DeviceHandle<VkRenderPass> classicalRenderPass(const Device& device) {
   deps[2].dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
   deps[2].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
   deps[2].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  // The previous view's uses of the hit and depth images (one render pass
+  // per view reuses them) before this one clears them.
+  deps[3].srcSubpass = VK_SUBPASS_EXTERNAL;
+  deps[3].dstSubpass = 0;
+  deps[3].srcStageMask =
+      VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+  deps[3].dstStageMask =
+      VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT;
+  deps[3].srcAccessMask = VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+  deps[3].dstAccessMask =
+      VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
 
   VkRenderPassCreateInfo info{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
   info.attachmentCount = std::uint32_t(a.size());
@@ -86,9 +101,13 @@ DeviceHandle<VkRenderPass> classicalRenderPass(const Device& device) {
   info.pSubpasses = sp.data();
   info.dependencyCount = std::uint32_t(deps.size());
   info.pDependencies = deps.data();
+  MultiviewInfo multiview;
+  multiview.apply(info, viewMask, 2);
   VkRenderPass rp = VK_NULL_HANDLE;
   CHECK_VK(vkCreateRenderPass(device.handle(), &info, nullptr, &rp));
-  device.setName(rp, VK_OBJECT_TYPE_RENDER_PASS, "classical pass render pass");
+  device.setName(
+      rp, VK_OBJECT_TYPE_RENDER_PASS,
+      viewMask ? "classical pass render pass (multiview)" : "classical pass render pass");
   return DeviceHandle<VkRenderPass>(device.handle(), rp, vkDestroyRenderPass);
 }
 
@@ -100,16 +119,26 @@ ClassicalPass::ClassicalPass(const Device& device, MemoryAllocator& allocator)
   vkGetPhysicalDeviceFormatProperties(device.physical(), kDepthFormat, &fp);
   CHECK_MSG(fp.optimalTilingFeatures & VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT,
             "D32_SFLOAT depth attachments are required");
-  renderPass_ = classicalRenderPass(device);
+  // Multiview with the geometry stage needs multiviewGeometryShader, which
+  // Device enables where supported; without it stereo takes a pass per eye.
+  VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
+  VkPhysicalDeviceFeatures2 f{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+  f.pNext = &f11;
+  vkGetPhysicalDeviceFeatures2(device.physical(), &f);
+  multiviewGeometry_ = f11.multiviewGeometryShader == VK_TRUE;
+  renderPasses_[0] = classicalRenderPass(device, 0);
+  renderPasses_[1] = classicalRenderPass(device, 0b11);
 
-  // Set 0: uniforms, volume, curved face normals (by gl_PrimitiveID), the hit.
-  std::array<VkDescriptorSetLayoutBinding, 4> bindings{};
+  // Set 0: uniforms, volume, curved face normals (by gl_PrimitiveID), the
+  // hit, the views (views.glsl).
+  std::array<VkDescriptorSetLayoutBinding, 5> bindings{};
   bindings[0] = {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
                  VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
                  nullptr};
   bindings[2] = {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[3] = {3, VK_DESCRIPTOR_TYPE_INPUT_ATTACHMENT, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  bindings[4] = {4, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, kViewSelectStages, nullptr};
   DescriptorSetup descriptors = singleDescriptorSet(device, bindings, "classical pass");
   setLayout_ = std::move(descriptors.setLayout);
   pipelineLayout_ = std::move(descriptors.pipelineLayout);
@@ -118,6 +147,8 @@ ClassicalPass::ClassicalPass(const Device& device, MemoryAllocator& allocator)
 
   surfaceVert_ = shaderModule(device, classical_surface_vert_spv,
                               sizeof(classical_surface_vert_spv), "classical_surface.vert");
+  surfaceGeom_ = shaderModule(device, classical_surface_geom_spv,
+                              sizeof(classical_surface_geom_spv), "classical_surface.geom");
   surfaceFrag_ = shaderModule(device, classical_surface_frag_spv,
                               sizeof(classical_surface_frag_spv), "classical_surface.frag");
   volumeVert_ =
@@ -129,18 +160,20 @@ ClassicalPass::ClassicalPass(const Device& device, MemoryAllocator& allocator)
                              VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUsage::Upload,
                              "classical pass uniforms")
                   .value();
-
-  queries_ = timestampQueries(device, "classical pass");
+  views_ =
+      Buffer::create(device, allocator, sizeof(ViewsUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                     MemoryUsage::Upload, "classical pass views")
+          .value();
 }
 
 ClassicalPass::~ClassicalPass() = default;
 
-VkPipeline ClassicalPass::makePipeline(bool surface, bool manualFilter) {
+VkPipeline ClassicalPass::makePipeline(bool surface, bool manualFilter, bool multiview) {
   // Specialisation constant 0 of volume_sampling.glsl: shader trilinear.
   VkBool32 manual = manualFilter ? VK_TRUE : VK_FALSE;
   VkSpecializationMapEntry entry{0, 0, sizeof(VkBool32)};
   VkSpecializationInfo spec{1, &entry, sizeof(manual), &manual};
-  std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
+  std::array<VkPipelineShaderStageCreateInfo, 3> stages{};
   stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
   stages[0].module = surface ? surfaceVert_.get() : volumeVert_.get();
@@ -150,19 +183,29 @@ VkPipeline ClassicalPass::makePipeline(bool surface, bool manualFilter) {
   stages[1].module = surface ? surfaceFrag_.get() : volumeFrag_.get();
   stages[1].pName = "main";
   if (!surface) stages[1].pSpecializationInfo = &spec;
+  // The surface's geometry stage: each triangle's corners in pixels (wireframe).
+  stages[2] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  stages[2].stage = VK_SHADER_STAGE_GEOMETRY_BIT;
+  stages[2].module = surfaceGeom_.get();
+  stages[2].pName = "main";
 
-  // The surface reads only the curved position of stream 0; the full-screen
-  // triangle has no vertex input.
-  VkVertexInputBindingDescription vb{0, sizeof(ShellVertex), VK_VERTEX_INPUT_RATE_VERTEX};
-  VkVertexInputAttributeDescription va{0, 0, VK_FORMAT_R32G32B32_SFLOAT,
-                                       offsetof(ShellVertex, curved)};
+  // The surface reads the curved position of stream 0 and the overlay of
+  // stream 1; the full-screen triangle has no vertex input.
+  std::array<VkVertexInputBindingDescription, 2> vb{{
+      {0, sizeof(ShellVertex), VK_VERTEX_INPUT_RATE_VERTEX},
+      {1, sizeof(ShellVertexParams), VK_VERTEX_INPUT_RATE_VERTEX},
+  }};
+  std::array<VkVertexInputAttributeDescription, 2> va{{
+      {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(ShellVertex, curved)},
+      {1, 1, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(ShellVertexParams, overlay)},
+  }};
   VkPipelineVertexInputStateCreateInfo vi{
       VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
   if (surface) {
-    vi.vertexBindingDescriptionCount = 1;
-    vi.pVertexBindingDescriptions = &vb;
-    vi.vertexAttributeDescriptionCount = 1;
-    vi.pVertexAttributeDescriptions = &va;
+    vi.vertexBindingDescriptionCount = std::uint32_t(vb.size());
+    vi.pVertexBindingDescriptions = vb.data();
+    vi.vertexAttributeDescriptionCount = std::uint32_t(va.size());
+    vi.pVertexAttributeDescriptions = va.data();
   }
   VkPipelineInputAssemblyStateCreateInfo ia{
       VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
@@ -196,7 +239,7 @@ VkPipeline ClassicalPass::makePipeline(bool surface, bool manualFilter) {
   dy.pDynamicStates = dyn.data();
 
   VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
-  info.stageCount = std::uint32_t(stages.size());
+  info.stageCount = surface ? 3u : 2u;
   info.pStages = stages.data();
   info.pVertexInputState = &vi;
   info.pInputAssemblyState = &ia;
@@ -207,21 +250,30 @@ VkPipeline ClassicalPass::makePipeline(bool surface, bool manualFilter) {
   info.pColorBlendState = &cb;
   info.pDynamicState = &dy;
   info.layout = pipelineLayout_.get();
-  info.renderPass = renderPass_.get();
+  info.renderPass = renderPasses_[multiview ? 1 : 0].get();
   info.subpass = surface ? 0 : 1;
   VkPipeline p = VK_NULL_HANDLE;
   CHECK_VK(vkCreateGraphicsPipelines(device_.handle(), VK_NULL_HANDLE, 1, &info, nullptr, &p));
   device_.setName(p, VK_OBJECT_TYPE_PIPELINE,
-                  surface        ? "classical pass (M_curv hits)"
-                  : manualFilter ? "classical pass (shader trilinear)"
-                                 : "classical pass (hardware trilinear)");
+                  std::string(surface        ? "classical pass (M_curv hits"
+                              : manualFilter ? "classical pass (shader trilinear"
+                                             : "classical pass (hardware trilinear") +
+                      (multiview ? ", multiview)" : ")"));
   return p;
 }
 
-VkPipeline ClassicalPass::volumePipeline(bool manualFilter) {
-  DeviceHandle<VkPipeline>& slot = volumePipelines_[manualFilter ? 1 : 0];
+VkPipeline ClassicalPass::surfacePipeline(bool multiview) {
+  DeviceHandle<VkPipeline>& slot = surfacePipelines_[multiview ? 1 : 0];
   if (!slot)
-    slot = DeviceHandle<VkPipeline>(device_.handle(), makePipeline(false, manualFilter),
+    slot = DeviceHandle<VkPipeline>(device_.handle(), makePipeline(true, false, multiview),
+                                    vkDestroyPipeline);
+  return slot.get();
+}
+
+VkPipeline ClassicalPass::volumePipeline(bool manualFilter, bool multiview) {
+  DeviceHandle<VkPipeline>& slot = volumePipelines_[multiview ? 1 : 0][manualFilter ? 1 : 0];
+  if (!slot)
+    slot = DeviceHandle<VkPipeline>(device_.handle(), makePipeline(false, manualFilter, multiview),
                                     vkDestroyPipeline);
   return slot.get();
 }
@@ -231,7 +283,8 @@ void ClassicalPass::bind(const VolumeTexture& volume, const ShellGeometry* shell
   VkDescriptorBufferInfo ub{uniforms_.handle(), 0, sizeof(ClassicalUniforms)};
   VkDescriptorImageInfo img{volume.sampler(), volume.view(),
                             VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-  std::array<VkWriteDescriptorSet, 3> w{};
+  VkDescriptorBufferInfo vb{views_.handle(), 0, sizeof(ViewsUniforms)};
+  std::array<VkWriteDescriptorSet, 4> w{};
   for (auto& x : w) {
     x.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
     x.dstSet = set_;
@@ -248,7 +301,11 @@ void ClassicalPass::bind(const VolumeTexture& volume, const ShellGeometry* shell
   w[2].dstBinding = 2;
   w[2].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
   w[2].pBufferInfo = &sb;
-  vkUpdateDescriptorSets(device_.handle(), shell ? 3u : 2u, w.data(), 0, nullptr);
+  w[3].dstBinding = 4;
+  w[3].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+  w[3].pBufferInfo = &vb;
+  if (!shell) w[2] = w[3];
+  vkUpdateDescriptorSets(device_.handle(), shell ? 4u : 3u, w.data(), 0, nullptr);
 }
 
 void ClassicalPass::setUniforms(const ClassicalUniforms& u) {
@@ -256,42 +313,46 @@ void ClassicalPass::setUniforms(const ClassicalUniforms& u) {
   drawSurface_ = u.mode.w != 0;
 }
 
-Result<void> ClassicalPass::ensureFramebuffer(const OffscreenTarget& target) {
-  if (framebuffer_ && framebufferTarget_ == target.colorView() && width_ == target.width() &&
-      height_ == target.height())
+void ClassicalPass::setViews(const ViewsUniforms& v) {
+  std::memcpy(views_.mapped(), &v, sizeof(v));
+}
+
+Result<void> ClassicalPass::ensureFramebuffers(const OffscreenTarget& target, bool multiview) {
+  if (framebuffers_[0] && framebufferTarget_ == target.serial() &&
+      framebufferMultiview_ == multiview)
     return {};
-  framebuffer_.reset();
+  for (auto& f : framebuffers_) f.reset();
+  framebufferTarget_ = 0;
   const VkExtent3D extent{std::uint32_t(target.width()), std::uint32_t(target.height()), 1};
+  const std::uint32_t layers = multiview ? std::uint32_t(target.layers()) : 1u;
+  const VkImageViewType viewType = multiview ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D;
   VkImageCreateInfo info =
       imageInfo(VK_IMAGE_TYPE_2D, kHitFormat, extent,
                 VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_INPUT_ATTACHMENT_BIT);
+  info.arrayLayers = layers;
   hit_ = GpuImage();
-  auto hit = GpuImage::create(device_, allocator_, info, VK_IMAGE_VIEW_TYPE_2D, "classical hit");
+  auto hit = GpuImage::create(device_, allocator_, info, viewType, "classical hit");
   if (!hit) return hit.error();
   hit_ = std::move(*hit);
   info = imageInfo(VK_IMAGE_TYPE_2D, kDepthFormat, extent,
                    VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
+  info.arrayLayers = layers;
   depth_ = GpuImage();
-  auto depth =
-      GpuImage::create(device_, allocator_, info, VK_IMAGE_VIEW_TYPE_2D, "classical depth");
+  auto depth = GpuImage::create(device_, allocator_, info, viewType, "classical depth");
   if (!depth) return depth.error();
   depth_ = std::move(*depth);
 
-  std::array<VkImageView, 3> views{target.colorView(), hit_.view(), depth_.view()};
-  VkFramebufferCreateInfo fb{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-  fb.renderPass = renderPass_.get();
-  fb.attachmentCount = std::uint32_t(views.size());
-  fb.pAttachments = views.data();
-  fb.width = std::uint32_t(target.width());
-  fb.height = std::uint32_t(target.height());
-  fb.layers = 1;
-  VkFramebuffer raw = VK_NULL_HANDLE;
-  CHECK_VK(vkCreateFramebuffer(device_.handle(), &fb, nullptr, &raw));
-  framebuffer_ = DeviceHandle<VkFramebuffer>(device_.handle(), raw, vkDestroyFramebuffer);
-  device_.setName(raw, VK_OBJECT_TYPE_FRAMEBUFFER, "classical framebuffer");
-  framebufferTarget_ = target.colorView();
-  width_ = target.width();
-  height_ = target.height();
+  const int count = multiview ? 1 : target.layers();
+  for (int i = 0; i < count; ++i) {
+    std::array<VkImageView, 3> views{multiview ? target.arrayView() : target.layerView(i),
+                                     hit_.view(), depth_.view()};
+    framebuffers_[std::size_t(i)] = framebuffer(
+        device_, renderPasses_[multiview ? 1 : 0].get(), views, target.width(), target.height(),
+        multiview ? "classical framebuffer (multiview)"
+                  : "classical framebuffer (layer " + std::to_string(i) + ")");
+  }
+  framebufferTarget_ = target.serial();
+  framebufferMultiview_ = multiview;
 
   // The input attachment descriptor follows the hit image.
   VkDescriptorImageInfo in{VK_NULL_HANDLE, hit_.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
@@ -306,64 +367,53 @@ Result<void> ClassicalPass::ensureFramebuffer(const OffscreenTarget& target) {
 }
 
 Result<void> ClassicalPass::record(VkCommandBuffer cmd, const OffscreenTarget& target,
-                                   const ShellGeometry* shell) {
-  TV_TRY(ensureFramebuffer(target));
-  if (!surfacePipeline_)
-    surfacePipeline_ =
-        DeviceHandle<VkPipeline>(device_.handle(), makePipeline(true, false), vkDestroyPipeline);
-  VkPipeline volume = volumePipeline(manualFilter_);
-  if (queries_) {
-    vkCmdResetQueryPool(cmd, queries_.get(), 0, 2);
-    vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_.get(), 0);
-  }
-  std::array<VkClearValue, 3> clear{};
-  clear[0].color = {{0.0f, 0.0f, 0.0f, 0.0f}};   // background: black, alpha 0 (spec §3)
-  clear[1].color = {{-1.0f, 0.0f, 0.0f, 0.0f}};  // t < 0: no M_curv hit
-  clear[2].depthStencil = {1.0f, 0};
-  VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
-  begin.renderPass = renderPass_.get();
-  begin.framebuffer = framebuffer_.get();
-  begin.renderArea = {{0, 0}, {std::uint32_t(target.width()), std::uint32_t(target.height())}};
-  begin.clearValueCount = std::uint32_t(clear.size());
-  begin.pClearValues = clear.data();
-  vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
-  VkViewport viewport{0.0f, 0.0f, float(target.width()), float(target.height()), 0.0f, 1.0f};
-  VkRect2D scissor = begin.renderArea;
-  if (shell && drawSurface_) {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, surfacePipeline_.get());
+                                   const ShellGeometry* shell, bool multiview) {
+  multiview = multiview && target.layers() > 1 && multiviewGeometry_;
+  TV_TRY(ensureFramebuffers(target, multiview));
+  VkPipeline surface = surfacePipeline(multiview);
+  VkPipeline volume = volumePipeline(manualFilter_, multiview);
+  // Multiview: one render pass instance draws every layer (gl_ViewIndex);
+  // else one per layer, the push constant naming its view.
+  const int passes = multiview ? 1 : target.layers();
+  for (int pass = 0; pass < passes; ++pass) {
+    std::array<VkClearValue, 3> clear{};
+    clear[0].color = {{0.0f, 0.0f, 0.0f, 0.0f}};   // background: black, alpha 0 (spec §3)
+    clear[1].color = {{-1.0f, 0.0f, 0.0f, 0.0f}};  // t < 0: no M_curv hit
+    clear[2].depthStencil = {1.0f, 0};
+    VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+    begin.renderPass = renderPasses_[multiview ? 1 : 0].get();
+    begin.framebuffer = framebuffers_[std::size_t(pass)].get();
+    begin.renderArea = {{0, 0}, {std::uint32_t(target.width()), std::uint32_t(target.height())}};
+    begin.clearValueCount = std::uint32_t(clear.size());
+    begin.pClearValues = clear.data();
+    vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
+    VkViewport viewport{0.0f, 0.0f, float(target.width()), float(target.height()), 0.0f, 1.0f};
+    VkRect2D scissor = begin.renderArea;
+    if (shell && drawSurface_) {
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, surface);
+      vkCmdSetViewport(cmd, 0, 1, &viewport);
+      vkCmdSetScissor(cmd, 0, 1, &scissor);
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelineLayout_.get(), 0, 1,
+                              &set_, 0, nullptr);
+      pushFirstView(cmd, pipelineLayout_.get(), pass);
+      std::array<VkBuffer, 2> vbs{shell->vertices(), shell->params()};
+      std::array<VkDeviceSize, 2> offsets{0, 0};
+      vkCmdBindVertexBuffers(cmd, 0, 2, vbs.data(), offsets.data());
+      vkCmdBindIndexBuffer(cmd, shell->indices(), 0, VK_INDEX_TYPE_UINT32);
+      // One draw of every face from index 0, so gl_PrimitiveID is the face index.
+      vkCmdDrawIndexed(cmd, shell->indexCount(), 1, 0, 0, 0);
+    }
+    vkCmdNextSubpass(cmd, VK_SUBPASS_CONTENTS_INLINE);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, volume);
     vkCmdSetViewport(cmd, 0, 1, &viewport);
     vkCmdSetScissor(cmd, 0, 1, &scissor);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelineLayout_.get(), 0, 1,
                             &set_, 0, nullptr);
-    VkBuffer vb = shell->vertices();
-    VkDeviceSize offset = 0;
-    vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &offset);
-    vkCmdBindIndexBuffer(cmd, shell->indices(), 0, VK_INDEX_TYPE_UINT32);
-    // One draw of every face from index 0, so gl_PrimitiveID is the face index.
-    vkCmdDrawIndexed(cmd, shell->indexCount(), 1, 0, 0, 0);
+    pushFirstView(cmd, pipelineLayout_.get(), pass);
+    vkCmdDraw(cmd, 6, 1, 0, 0);  // the full-screen quad (classical.vert)
+    vkCmdEndRenderPass(cmd);
   }
-  vkCmdNextSubpass(cmd, VK_SUBPASS_CONTENTS_INLINE);
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, volume);
-  vkCmdSetViewport(cmd, 0, 1, &viewport);
-  vkCmdSetScissor(cmd, 0, 1, &scissor);
-  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelineLayout_.get(), 0, 1, &set_,
-                          0, nullptr);
-  vkCmdDraw(cmd, 3, 1, 0, 0);
-  vkCmdEndRenderPass(cmd);
-  if (queries_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_.get(), 1);
   return {};
-}
-
-double ClassicalPass::lastGpuMs() const {
-  if (!queries_) return -1.0;
-  std::array<std::uint64_t, 2> ts{};
-  VkResult r = vkGetQueryPoolResults(device_.handle(), queries_.get(), 0, 2, sizeof(ts), ts.data(),
-                                     sizeof(std::uint64_t), VK_QUERY_RESULT_64_BIT);
-  if (r != VK_SUCCESS) return -1.0;
-  const std::uint32_t bits = device_.timestampValidBits();
-  const std::uint64_t mask = bits >= 64 ? ~0ull : ((1ull << bits) - 1);
-  const std::uint64_t ticks = ((ts[1] & mask) - (ts[0] & mask)) & mask;
-  return double(ticks) * double(device_.properties().limits.timestampPeriod) * 1e-6;
 }
 
 }  // namespace thinvol::gpu

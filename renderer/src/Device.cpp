@@ -139,7 +139,22 @@ Result<std::unique_ptr<Device>> Device::create(const Instance& instance,
   // needs the Geometry capability, i.e. this feature.
   VkPhysicalDeviceFeatures features{};
   features.geometryShader = VK_TRUE;
+  // Multiview (core and mandatory since Vulkan 1.1): both eyes of a stereo
+  // frame in one render pass, the shaders picking their view by gl_ViewIndex.
+  VkPhysicalDeviceVulkan11Features supported11{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
+  VkPhysicalDeviceFeatures2 supported{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+  supported.pNext = &supported11;
+  vkGetPhysicalDeviceFeatures2(dev->physical_, &supported);
+  CHECK_MSG(supported11.multiview == VK_TRUE, "multiview is mandatory in Vulkan 1.1");
+  VkPhysicalDeviceVulkan11Features features11{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
+  features11.multiview = VK_TRUE;
+  // The classical pass's geometry stage under multiview (else its stereo
+  // frames take one render pass per eye; ClassicalPass asks the same).
+  features11.multiviewGeometryShader = supported11.multiviewGeometryShader;
   VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+  info.pNext = &features11;
   info.queueCreateInfoCount = 1;
   info.pQueueCreateInfos = &queueInfo;
   info.enabledExtensionCount = std::uint32_t(extensions.size());

@@ -47,7 +47,7 @@ Result<GpuImage> GpuImage::create(const Device& device, MemoryAllocator& allocat
                      info.format == VK_FORMAT_X8_D24_UNORM_PACK32;
   viewInfo.subresourceRange = {
       VkImageAspectFlags(depth ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT), 0, 1, 0,
-      1};
+      info.arrayLayers};  // every layer (a 2D_ARRAY view of a multiview target)
   VkImageView view = VK_NULL_HANDLE;
   CHECK_VK(vkCreateImageView(device.handle(), &viewInfo, nullptr, &view));
   img.view_ = DeviceHandle<VkImageView>(device.handle(), view, vkDestroyImageView);

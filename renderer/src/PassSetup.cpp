@@ -33,6 +33,9 @@ DescriptorSetup singleDescriptorSet(const Device& device,
   VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   pl.setLayoutCount = 1;
   pl.pSetLayouts = &setLayout;
+  VkPushConstantRange push{kViewSelectStages, 0, sizeof(std::int32_t)};
+  pl.pushConstantRangeCount = 1;
+  pl.pPushConstantRanges = &push;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   CHECK_VK(vkCreatePipelineLayout(d, &pl, nullptr, &layout));
   s.pipelineLayout = DeviceHandle<VkPipelineLayout>(d, layout, vkDestroyPipelineLayout);
@@ -57,6 +60,40 @@ DescriptorSetup singleDescriptorSet(const Device& device,
   CHECK_VK(vkAllocateDescriptorSets(d, &ds, &s.set));
   device.setName(s.set, VK_OBJECT_TYPE_DESCRIPTOR_SET, (name + " descriptor set").c_str());
   return s;
+}
+
+void pushFirstView(VkCommandBuffer cmd, VkPipelineLayout layout, std::int32_t firstView) {
+  vkCmdPushConstants(cmd, layout, kViewSelectStages, 0, sizeof(firstView), &firstView);
+}
+
+void MultiviewInfo::apply(VkRenderPassCreateInfo& create, std::uint32_t viewMask,
+                          std::uint32_t subpasses) {
+  if (viewMask == 0) return;
+  CHECK(subpasses <= masks.size());
+  for (std::uint32_t i = 0; i < subpasses; ++i) masks[i] = viewMask;
+  info.subpassCount = subpasses;
+  info.pViewMasks = masks.data();
+  // The views see nearly the same thing: a hint that they may be rendered together.
+  info.correlationMaskCount = 1;
+  info.pCorrelationMasks = &masks[0];
+  info.pNext = create.pNext;
+  create.pNext = &info;
+}
+
+DeviceHandle<VkFramebuffer> framebuffer(const Device& device, VkRenderPass renderPass,
+                                        std::span<const VkImageView> views, int width, int height,
+                                        const std::string& name) {
+  VkFramebufferCreateInfo fb{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+  fb.renderPass = renderPass;
+  fb.attachmentCount = std::uint32_t(views.size());
+  fb.pAttachments = views.data();
+  fb.width = std::uint32_t(width);
+  fb.height = std::uint32_t(height);
+  fb.layers = 1;  // also under multiview, where the views are the attachments' layers
+  VkFramebuffer raw = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateFramebuffer(device.handle(), &fb, nullptr, &raw));
+  device.setName(raw, VK_OBJECT_TYPE_FRAMEBUFFER, name);
+  return DeviceHandle<VkFramebuffer>(device.handle(), raw, vkDestroyFramebuffer);
 }
 
 DeviceHandle<VkQueryPool> timestampQueries(const Device& device, const std::string& name) {

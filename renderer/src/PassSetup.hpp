@@ -3,6 +3,7 @@
 // layout and pool, and a pair of timestamp queries.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -23,11 +24,32 @@ struct DescriptorSetup {
   VkDescriptorSet set = VK_NULL_HANDLE;
 };
 
-// One descriptor set of the given bindings, a pipeline layout holding only
-// it, and a pool sized for exactly that set; objects named "<name> ...".
+// One descriptor set of the given bindings, a pipeline layout holding it
+// and the views' push constant (shaders/views.glsl: the first view index,
+// vertex to fragment stages), and a pool sized for exactly that set;
+// objects named "<name> ...".
 DescriptorSetup singleDescriptorSet(const Device& device,
                                     std::span<const VkDescriptorSetLayoutBinding> bindings,
                                     const std::string& name);
+
+// The push constant range of views.glsl, and its value for a pass.
+constexpr VkShaderStageFlags kViewSelectStages =
+    VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_GEOMETRY_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+void pushFirstView(VkCommandBuffer cmd, VkPipelineLayout layout, std::int32_t firstView);
+
+// A render pass's VkRenderPassMultiviewCreateInfo: every subpass draws the
+// views in viewMask (0: multiview off).
+struct MultiviewInfo {
+  VkRenderPassMultiviewCreateInfo info{VK_STRUCTURE_TYPE_RENDER_PASS_MULTIVIEW_CREATE_INFO};
+  std::array<std::uint32_t, 2> masks{};
+  // Chains into create when viewMask != 0; subpasses: how many.
+  void apply(VkRenderPassCreateInfo& create, std::uint32_t viewMask, std::uint32_t subpasses);
+};
+
+// A framebuffer over the given views (named).
+DeviceHandle<VkFramebuffer> framebuffer(const Device& device, VkRenderPass renderPass,
+                                        std::span<const VkImageView> views, int width, int height,
+                                        const std::string& name);
 
 // Two timestamp queries (start, end), or an empty handle when the queue has
 // no timestamps.

@@ -3,45 +3,14 @@
 #include <cmath>
 
 #include "ClassicalUniforms.hpp"
+#include "ExternalTargetPass.hpp"
+#include "FrameSubmitter.hpp"
+#include "PassSetup.hpp"
 #include "ThinUniforms.hpp"
+#include "ViewUniforms.hpp"
 #include "renderer/VulkanCheck.hpp"
 
 namespace thinvol::gpu {
-
-namespace {
-
-// The camera of scene/Camera.cpp as a clip-space matrix for M_flat points
-// given relative to flatOrigin, computed in double. Vulkan's clip y points
-// down, so row 0 (the top, as in pixelRay) gets y = -1. z = w/2 keeps every
-// point in front of the eye inside the depth range and clips the rest.
-glm::mat4 clipFromFlat(const Camera& c, const glm::dvec3& flatOrigin) {
-  const glm::dvec3 forward = glm::normalize(c.target - c.eye);
-  const glm::dvec3 right = glm::normalize(glm::cross(forward, c.up));
-  const glm::dvec3 up = glm::cross(right, forward);
-  const glm::dvec3 rel = flatOrigin - c.eye;  // the eye-relative offset of the origin
-  glm::dvec3 rx, ry;
-  glm::dvec4 rw(0.0);
-  if (c.kind == Camera::Kind::Orthographic) {
-    rx = right * (2.0 / c.orthoWidth);
-    ry = -up * (2.0 / c.orthoHeight);
-    rw = glm::dvec4(0.0, 0.0, 0.0, 1.0);
-  } else {
-    const double tanY = std::tan(0.5 * glm::radians(c.fovYDegrees));
-    const double tanX = tanY * double(c.width) / double(c.height);
-    rx = right / tanX;
-    ry = -up / tanY;
-    rw = glm::dvec4(forward, glm::dot(rel, forward));
-  }
-  glm::dvec4 row0(rx, glm::dot(rel, rx));
-  glm::dvec4 row1(ry, glm::dot(rel, ry));
-  glm::dvec4 row3 = rw;
-  glm::dvec4 row2 = 0.5 * row3;
-  if (c.kind == Camera::Kind::Orthographic) row2 = glm::dvec4(0.0, 0.0, 0.0, 0.5);
-  glm::dmat4 m = glm::transpose(glm::dmat4(row0, row1, row2, row3));
-  return glm::mat4(m);
-}
-
-}  // namespace
 
 Result<std::unique_ptr<Renderer>> Renderer::create(const RendererOptions& options) {
   std::unique_ptr<Renderer> r(new Renderer());
@@ -56,11 +25,16 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const RendererOptions& option
   r->thin_->setHardwareTrilinear(options.hardwareTrilinear);
   r->classical_ = std::make_unique<ClassicalPass>(*r->device_, *r->allocator_);
   r->classical_->setHardwareTrilinear(options.hardwareTrilinear);
+  r->external_ = std::make_unique<ExternalTargetPass>(*r->device_);
+  r->submitter_ = std::make_unique<FrameSubmitter>(*r->device_);
+  r->queries_ = timestampQueries(*r->device_, "frame");
   return r;
 }
 
 Renderer::~Renderer() {
   if (device_) vkDeviceWaitIdle(device_->handle());
+  submitter_.reset();
+  external_.reset();
   target_.reset();
   shell_.reset();
   volume_.reset();
@@ -74,6 +48,7 @@ Result<void> Renderer::setVolume(const Volume& volume) {
   auto tex = VolumeTexture::upload(*device_, *allocator_, volume);
   if (!tex) return tex.error();
   volume_ = std::move(*tex);
+  ++volumeGeneration_;
   dims_ = volume.dims();
   origin_ = volume.origin();
   centre_ = volume.center();
@@ -93,6 +68,7 @@ Result<void> Renderer::setShell(const Shell& shell) {
   auto g = ShellGeometry::create(*device_, *allocator_, shell, centre_);
   if (!g) return g.error();
   shell_ = std::move(*g);
+  ++shellGeneration_;
   tolerances_ = shell.tolerances;
   thin_->bind(*volume_, *shell_);
   classical_->bind(*volume_, &*shell_);
@@ -102,26 +78,72 @@ Result<void> Renderer::setShell(const Shell& shell) {
 Result<void> Renderer::updateShellVertices(const Shell& shell, std::uint32_t first,
                                            std::uint32_t count) {
   CHECK(shell_.has_value());
+  ++shellGeneration_;
   return shell_->updateVertices(shell, first, count);
 }
 
 Result<void> Renderer::updateShellFaces(const Shell& shell, std::uint32_t firstFace,
                                         std::uint32_t faceCount) {
   CHECK(shell_.has_value());
+  ++shellGeneration_;
   return shell_->updateFaces(shell, firstFace, faceCount);
 }
 
 Result<ImageRGBA> Renderer::renderThin(const Camera& camera, const RenderParams& params,
                                        GpuRenderStats* stats) {
   CHECK_MSG(volume_ && shell_, "setVolume and setShell before renderThin");
-  TV_TRY(ensureTarget(camera));
+  auto st = renderFrame(Frame{FrameKind::Thin, {camera}, params});
+  if (!st) return st.error();
+  if (stats) stats->gpuMs = st->reused ? lastGpuMs_ : st->gpuMs;
+  return readView(0);
+}
 
+Result<ImageRGBA> Renderer::renderClassical(const Camera& camera, const RenderParams& params,
+                                            GpuRenderStats* stats) {
+  CHECK_MSG(volume_.has_value(), "setVolume before renderClassical");
+  auto st = renderFrame(Frame{FrameKind::Classical, {camera}, params});
+  if (!st) return st.error();
+  if (stats) stats->gpuMs = st->reused ? lastGpuMs_ : st->gpuMs;
+  return readView(0);
+}
+
+Result<std::vector<ImageRGBA>> Renderer::renderViews(const Frame& frame, FrameStats* stats) {
+  auto st = renderFrame(frame);
+  if (!st) return st.error();
+  if (stats) *stats = *st;
+  std::vector<ImageRGBA> images;
+  for (int i = 0; i < int(frame.views.size()); ++i) {
+    auto img = readView(i);
+    if (!img) return img.error();
+    images.push_back(std::move(*img));
+  }
+  return images;
+}
+
+Result<void> Renderer::ensureTarget(const Frame& frame) {
+  const Camera& c = frame.views.front();
+  const int layers = int(frame.views.size());
+  if (target_ && target_->width() == c.width && target_->height() == c.height &&
+      target_->layers() == layers)
+    return {};
+  target_.reset();
+  lastFrame_.reset();
+  auto t = OffscreenTarget::create(*device_, *allocator_, c.width, c.height, layers);
+  if (!t) return t.error();
+  target_ = std::move(*t);
+  return {};
+}
+
+void Renderer::setThinUniforms(const Frame& frame) {
+  const RenderParams& params = frame.params;
+  const Camera& camera = frame.views.front();
   ThinUniforms u{};
-  u.clipFromFlat = clipFromFlat(camera, shell_->flatOrigin());
-  const glm::dvec3 forward = glm::normalize(camera.target - camera.eye);
+  // The per-view members live in the views block (views.glsl); these
+  // copies of view 0 are not read by the shaders.
+  u.clipFromFlat = clipFromOrigin(camera, shell_->flatOrigin());
   const bool perspective = camera.kind == Camera::Kind::Perspective;
   u.eye = glm::vec4(glm::vec3(camera.eye - shell_->flatOrigin()), perspective ? 1.0f : 0.0f);
-  u.forward = glm::vec4(glm::vec3(forward), 0.0f);
+  u.forward = glm::vec4(glm::vec3(camera.forward()), 0.0f);
   u.indexFromPhysical = glm::mat4(glm::mat3(indexFromPhysical_));
   u.gradientToPhysical = glm::mat4(glm::mat3(glm::transpose(indexFromPhysical_)));
   const glm::dvec3 originIndex = indexFromPhysical_ * (shell_->curvedOrigin() - origin_);
@@ -134,54 +156,28 @@ Result<ImageRGBA> Renderer::renderThin(const Camera& camera, const RenderParams&
   u.mode = glm::ivec4(int(params.mode), params.isoRefinement, 0, 0);
   u.tol = glm::vec4(float(tolerances_.zeroNormal), float(tolerances_.parallelTangent), 0.0f, 0.0f);
   thin_->setUniforms(u);
-
-  device_->submitOnce("thin pass", [&](VkCommandBuffer cmd) {
-    thin_->record(cmd, *target_, *shell_);
-    target_->recordReadback(cmd);
-  });
-  if (stats) stats->gpuMs = thin_->lastGpuMs();
-  return target_->read();
+  ViewsUniforms v{};
+  for (std::size_t i = 0; i < frame.views.size(); ++i)
+    v.views[i] = viewUniform(frame.views[i], shell_->flatOrigin());
+  thin_->setViews(v);
 }
 
-Result<void> Renderer::ensureTarget(const Camera& camera) {
-  if (target_ && target_->width() == camera.width && target_->height() == camera.height) return {};
-  target_.reset();
-  auto t = OffscreenTarget::create(*device_, *allocator_, camera.width, camera.height,
-                                   thin_->renderPass());
-  if (!t) return t.error();
-  target_ = std::move(*t);
-  return {};
-}
-
-Result<ImageRGBA> Renderer::renderClassical(const Camera& camera, const RenderParams& params,
-                                            GpuRenderStats* stats) {
-  CHECK_MSG(volume_.has_value(), "setVolume before renderClassical");
-  TV_TRY(ensureTarget(camera));
-
+void Renderer::setClassicalUniforms(const Frame& frame) {
+  const RenderParams& params = frame.params;
+  const Camera& camera = frame.views.front();
   // Everything relative to the volume centre, as the shell's curved positions.
-  const glm::dvec3 forward = glm::normalize(camera.target - camera.eye);
-  const glm::dvec3 right = glm::normalize(glm::cross(forward, camera.up));
-  const glm::dvec3 up = glm::cross(right, forward);
-  const bool perspective = camera.kind == Camera::Kind::Perspective;
-  const glm::dvec3 eye = camera.eye - centre_;
-  // The depth test compares t / range: range bounds t over the volume box.
-  const double range = 1.01 * (glm::length(eye) + boxRadius_) + 1.0;
-
   ClassicalUniforms u{};
-  u.clipFromVolume = clipFromFlat(camera, centre_);
+  // The per-view members live in the views block (views.glsl); these
+  // copies of view 0 are not read by the shaders.
+  const ViewUniform v0 = viewUniform(camera, centre_);
+  u.clipFromVolume = v0.clipFrom;
+  u.eye = v0.eye;
+  u.forward = v0.forward;
+  u.right = v0.right;
+  u.up = v0.up;
+  u.viewport = v0.viewport;
   u.indexFromPhysical = glm::mat4(glm::mat3(indexFromPhysical_));
   u.gradientToPhysical = glm::mat4(glm::mat3(glm::transpose(indexFromPhysical_)));
-  u.eye = glm::vec4(glm::vec3(eye), perspective ? 1.0f : 0.0f);
-  u.forward = glm::vec4(glm::vec3(forward), float(1.0 / range));
-  if (perspective) {
-    const double tanY = std::tan(0.5 * glm::radians(camera.fovYDegrees));
-    const double tanX = tanY * double(camera.width) / double(camera.height);
-    u.right = glm::vec4(glm::vec3(right * tanX), 0.0f);
-    u.up = glm::vec4(glm::vec3(up * tanY), 0.0f);
-  } else {
-    u.right = glm::vec4(glm::vec3(right * (0.5 * camera.orthoWidth)), 0.0f);
-    u.up = glm::vec4(glm::vec3(up * (0.5 * camera.orthoHeight)), 0.0f);
-  }
   const glm::dvec3 centreIndex = indexFromPhysical_ * (centre_ - origin_);
   u.dims = glm::vec4(glm::vec3(dims_), volume_->valueScale());
   u.centreIndex = glm::vec4(glm::vec3(centreIndex), 0.0f);
@@ -195,18 +191,112 @@ Result<ImageRGBA> Renderer::renderClassical(const Camera& camera, const RenderPa
     u.cropLo = glm::vec4(glm::vec3(params.crop->lo - centre_), 0.0f);
     u.cropHi = glm::vec4(glm::vec3(params.crop->hi - centre_), 0.0f);
   }
-  u.viewport = glm::vec4(float(camera.width), float(camera.height), 0.0f, 0.0f);
-  u.surfaceColor = glm::vec4(0.85f, 0.65f, 0.25f, 0.0f);  // renderClassicalCpu's
+  // rgb: renderClassicalCpu's surface colour; w: wireframe on.
+  u.surfaceColor = glm::vec4(0.85f, 0.65f, 0.25f, params.wireframe ? 1.0f : 0.0f);
   classical_->setUniforms(u);
+  ViewsUniforms v{};
+  for (std::size_t i = 0; i < frame.views.size(); ++i) {
+    // The depth test compares t / range: range bounds t over the volume box.
+    const double range = 1.01 * (glm::length(frame.views[i].eye - centre_) + boxRadius_) + 1.0;
+    v.views[i] = viewUniform(frame.views[i], centre_, range);
+  }
+  classical_->setViews(v);
+}
 
+double Renderer::readTimestamps() const {
+  if (!queries_) return -1.0;
+  std::array<std::uint64_t, 2> ts{};
+  VkResult r = vkGetQueryPoolResults(device_->handle(), queries_.get(), 0, 2, sizeof(ts), ts.data(),
+                                     sizeof(std::uint64_t), VK_QUERY_RESULT_64_BIT);
+  if (r != VK_SUCCESS) return -1.0;
+  const std::uint32_t bits = device_->timestampValidBits();
+  const std::uint64_t mask = bits >= 64 ? ~0ull : ((1ull << bits) - 1);
+  const std::uint64_t ticks = ((ts[1] & mask) - (ts[0] & mask)) & mask;
+  return double(ticks) * double(device_->properties().limits.timestampPeriod) * 1e-6;
+}
+
+Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const ExternalImage> outputs,
+                                         const FrameSync& sync) {
+  if (frame.views.empty() || frame.views.size() > std::size_t(kMaxViews))
+    return badInput("frame", "needs 1 or 2 views, got " + std::to_string(frame.views.size()));
+  const Camera& c0 = frame.views.front();
+  for (const Camera& c : frame.views)
+    if (c.width != c0.width || c.height != c0.height || c.width <= 0 || c.height <= 0)
+      return badInput("frame", "every view must have the same (positive) size");
+  if (!outputs.empty() && outputs.size() != frame.views.size())
+    return badInput("frame", "one external image per view, or none");
+  for (const ExternalImage& o : outputs) {
+    if (!isSupportedExternalFormat(o.format))
+      return badInput("frame", "external image format " + std::to_string(int(o.format)) +
+                                   " is not R8G8B8A8 or B8G8R8A8 (UNORM or SRGB)");
+    if (o.width != c0.width || o.height != c0.height || o.image == VK_NULL_HANDLE)
+      return badInput("frame", "an external image must have the views' size");
+  }
+  if (frame.kind == FrameKind::Thin)
+    CHECK_MSG(volume_ && shell_, "setVolume and setShell before a thin frame");
+  else
+    CHECK_MSG(volume_.has_value(), "setVolume before a classical frame");
+  TV_TRY(ensureTarget(frame));
+
+  FrameStats stats;
+  stats.reused = lastFrame_ && *lastFrame_ == frame && lastVolumeGeneration_ == volumeGeneration_ &&
+                 lastShellGeneration_ == shellGeneration_;
+  if (stats.reused) {
+    stats.gpuMs = 0.0;
+    if (outputs.empty() && sync.waitSemaphores.empty() && sync.signalSemaphores.empty() &&
+        !sync.fence)
+      return stats;  // nothing to submit at all
+  } else {
+    lastFrame_.reset();  // until this one is rendered
+    if (frame.kind == FrameKind::Thin)
+      setThinUniforms(frame);
+    else
+      setClassicalUniforms(frame);
+  }
+
+  const bool multiview = frame.multiview && frame.views.size() > 1;
   Result<void> recorded;
-  device_->submitOnce("classical pass", [&](VkCommandBuffer cmd) {
-    recorded = classical_->record(cmd, *target_, shell_ ? &*shell_ : nullptr);
-    if (recorded) target_->recordReadback(cmd);
-  });
+  submitter_->submit(
+      frame.kind == FrameKind::Thin ? "thin frame" : "classical frame", sync,
+      [&](VkCommandBuffer cmd) {
+        if (!stats.reused) {
+          if (queries_) {
+            vkCmdResetQueryPool(cmd, queries_.get(), 0, 2);
+            vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_.get(), 0);
+          }
+          if (frame.kind == FrameKind::Thin)
+            thin_->record(cmd, *target_, *shell_, multiview);
+          else
+            recorded = classical_->record(cmd, *target_, shell_ ? &*shell_ : nullptr, multiview);
+          if (queries_)
+            vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_.get(), 1);
+        }
+        external_->record(cmd, *target_, outputs);
+      });
+  external_->releaseFrameObjects();
   TV_TRY(recorded);
-  if (stats) stats->gpuMs = classical_->lastGpuMs();
-  return target_->read();
+  if (!stats.reused) {
+    ++rendersIssued_;
+    readbackCurrent_ = false;
+    stats.gpuMs = readTimestamps();
+    lastGpuMs_ = stats.gpuMs;
+    lastFrame_ = frame;
+    lastVolumeGeneration_ = volumeGeneration_;
+    lastShellGeneration_ = shellGeneration_;
+  }
+  return stats;
+}
+
+Result<ImageRGBA> Renderer::readView(int view) {
+  if (!target_ || !lastFrame_) return badInput("readView", "no frame rendered yet");
+  if (view < 0 || view >= target_->layers())
+    return badInput("readView", "view " + std::to_string(view) + " of a " +
+                                    std::to_string(target_->layers()) + "-view frame");
+  if (!readbackCurrent_) {
+    device_->submitOnce("readback", [&](VkCommandBuffer cmd) { target_->recordReadback(cmd); });
+    readbackCurrent_ = true;
+  }
+  return target_->read(view);
 }
 
 }  // namespace thinvol::gpu

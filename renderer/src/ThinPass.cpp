@@ -5,6 +5,7 @@
 
 #include "PassSetup.hpp"
 #include "ThinUniforms.hpp"
+#include "ViewUniforms.hpp"
 #include "renderer/VulkanCheck.hpp"
 // SPIR-V compiled at build time from shaders/thin.{vert,frag} (cmake/Shaders.cmake).
 #include "thin.frag.h"
@@ -14,7 +15,8 @@ namespace thinvol::gpu {
 
 namespace {
 
-DeviceHandle<VkRenderPass> colorRenderPass(const Device& device) {
+// viewMask 0: one view per render pass; 0b11: multiview over two layers.
+DeviceHandle<VkRenderPass> colorRenderPass(const Device& device, std::uint32_t viewMask) {
   VkAttachmentDescription color{};
   color.format = OffscreenTarget::kFormat;
   color.samples = VK_SAMPLE_COUNT_1_BIT;
@@ -30,10 +32,11 @@ DeviceHandle<VkRenderPass> colorRenderPass(const Device& device) {
   subpass.colorAttachmentCount = 1;
   subpass.pColorAttachments = &ref;
   std::array<VkSubpassDependency, 2> deps{};
-  // Earlier uses of the image (a previous frame's copy) before this write...
+  // Earlier uses of the image (a previous frame's copy or conversion into an
+  // external image) before this write...
   deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
   deps[0].dstSubpass = 0;
-  deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
+  deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
   deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
   deps[0].srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
   deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
@@ -51,9 +54,12 @@ DeviceHandle<VkRenderPass> colorRenderPass(const Device& device) {
   info.pSubpasses = &subpass;
   info.dependencyCount = std::uint32_t(deps.size());
   info.pDependencies = deps.data();
+  MultiviewInfo multiview;
+  multiview.apply(info, viewMask, 1);
   VkRenderPass rp = VK_NULL_HANDLE;
   CHECK_VK(vkCreateRenderPass(device.handle(), &info, nullptr, &rp));
-  device.setName(rp, VK_OBJECT_TYPE_RENDER_PASS, "thin pass render pass");
+  device.setName(rp, VK_OBJECT_TYPE_RENDER_PASS,
+                 viewMask ? "thin pass render pass (multiview)" : "thin pass render pass");
   return DeviceHandle<VkRenderPass>(device.handle(), rp, vkDestroyRenderPass);
 }
 
@@ -64,15 +70,19 @@ ThinPass::ThinPass(const Device& device, MemoryAllocator& allocator) : device_(d
   vkGetPhysicalDeviceFormatProperties(device.physical(), OffscreenTarget::kFormat, &fp);
   CHECK_MSG(fp.optimalTilingFeatures & VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT,
             "RGBA32F colour attachments are mandatory in Vulkan");
-  renderPass_ = colorRenderPass(device);
+  renderPasses_[0] = colorRenderPass(device, 0);
+  renderPasses_[1] = colorRenderPass(device, 0b11);
 
-  // Set 0: the uniforms, the volume, the curved face normals (by gl_PrimitiveID).
-  std::array<VkDescriptorSetLayoutBinding, 3> bindings{};
+  // Set 0: the uniforms, the volume, the curved face normals (by
+  // gl_PrimitiveID), the views (views.glsl).
+  std::array<VkDescriptorSetLayoutBinding, 4> bindings{};
   bindings[0] = {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
                  VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
                  nullptr};
   bindings[2] = {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  bindings[3] = {4, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
+                 VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   DescriptorSetup descriptors = singleDescriptorSet(device, bindings, "thin pass");
   setLayout_ = std::move(descriptors.setLayout);
   pipelineLayout_ = std::move(descriptors.pipelineLayout);
@@ -86,14 +96,16 @@ ThinPass::ThinPass(const Device& device, MemoryAllocator& allocator) : device_(d
       Buffer::create(device, allocator, sizeof(ThinUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
                      MemoryUsage::Upload, "thin pass uniforms")
           .value();
-
-  queries_ = timestampQueries(device, "thin pass");
+  views_ =
+      Buffer::create(device, allocator, sizeof(ViewsUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                     MemoryUsage::Upload, "thin pass views")
+          .value();
 }
 
 ThinPass::~ThinPass() = default;
 
-VkPipeline ThinPass::pipeline(bool manualFilter) {
-  DeviceHandle<VkPipeline>& slot = pipelines_[manualFilter ? 1 : 0];
+VkPipeline ThinPass::pipeline(bool manualFilter, bool multiview) {
+  DeviceHandle<VkPipeline>& slot = pipelines_[multiview ? 1 : 0][manualFilter ? 1 : 0];
   if (slot) return slot.get();
 
   // Specialisation constant 0: interpolate the eight texels in the shader
@@ -169,12 +181,14 @@ VkPipeline ThinPass::pipeline(bool manualFilter) {
   info.pColorBlendState = &cb;
   info.pDynamicState = &dy;
   info.layout = pipelineLayout_.get();
-  info.renderPass = renderPass_.get();
+  info.renderPass = renderPasses_[multiview ? 1 : 0].get();
   info.subpass = 0;
   VkPipeline p = VK_NULL_HANDLE;
   CHECK_VK(vkCreateGraphicsPipelines(device_.handle(), VK_NULL_HANDLE, 1, &info, nullptr, &p));
-  device_.setName(p, VK_OBJECT_TYPE_PIPELINE,
-                  manualFilter ? "thin pass (shader trilinear)" : "thin pass (hardware trilinear)");
+  device_.setName(
+      p, VK_OBJECT_TYPE_PIPELINE,
+      std::string(manualFilter ? "thin pass (shader trilinear" : "thin pass (hardware trilinear") +
+          (multiview ? ", multiview)" : ")"));
   slot = DeviceHandle<VkPipeline>(device_.handle(), p, vkDestroyPipeline);
   return p;
 }
@@ -185,7 +199,8 @@ void ThinPass::bind(const VolumeTexture& volume, const ShellGeometry& shell) {
   VkDescriptorImageInfo img{volume.sampler(), volume.view(),
                             VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
   VkDescriptorBufferInfo sb{shell.faceNormals(), 0, shell.faceNormalsBytes()};
-  std::array<VkWriteDescriptorSet, 3> w{};
+  VkDescriptorBufferInfo vb{views_.handle(), 0, sizeof(ViewsUniforms)};
+  std::array<VkWriteDescriptorSet, 4> w{};
   for (auto& x : w) {
     x.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
     x.dstSet = set_;
@@ -200,6 +215,9 @@ void ThinPass::bind(const VolumeTexture& volume, const ShellGeometry& shell) {
   w[2].dstBinding = 2;
   w[2].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
   w[2].pBufferInfo = &sb;
+  w[3].dstBinding = 4;
+  w[3].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+  w[3].pBufferInfo = &vb;
   vkUpdateDescriptorSets(device_.handle(), std::uint32_t(w.size()), w.data(), 0, nullptr);
 }
 
@@ -207,49 +225,59 @@ void ThinPass::setUniforms(const ThinUniforms& u) {
   std::memcpy(uniforms_.mapped(), &u, sizeof(u));
 }
 
-void ThinPass::record(VkCommandBuffer cmd, const OffscreenTarget& target,
-                      const ShellGeometry& shell) {
-  VkPipeline p = pipeline(manualFilter_);
-  if (queries_) {
-    vkCmdResetQueryPool(cmd, queries_.get(), 0, 2);
-    vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_.get(), 0);
-  }
-  VkClearValue clear{};
-  clear.color = {{0.0f, 0.0f, 0.0f, 0.0f}};
-  VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
-  begin.renderPass = renderPass_.get();
-  begin.framebuffer = target.framebuffer();
-  begin.renderArea = {{0, 0}, {std::uint32_t(target.width()), std::uint32_t(target.height())}};
-  begin.clearValueCount = 1;
-  begin.pClearValues = &clear;
-  vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p);
-  VkViewport viewport{0.0f, 0.0f, float(target.width()), float(target.height()), 0.0f, 1.0f};
-  VkRect2D scissor = begin.renderArea;
-  vkCmdSetViewport(cmd, 0, 1, &viewport);
-  vkCmdSetScissor(cmd, 0, 1, &scissor);
-  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelineLayout_.get(), 0, 1, &set_,
-                          0, nullptr);
-  std::array<VkBuffer, 2> vbs{shell.vertices(), shell.params()};
-  std::array<VkDeviceSize, 2> offsets{0, 0};
-  vkCmdBindVertexBuffers(cmd, 0, 2, vbs.data(), offsets.data());
-  vkCmdBindIndexBuffer(cmd, shell.indices(), 0, VK_INDEX_TYPE_UINT32);
-  // One draw of every face from index 0, so gl_PrimitiveID is the face index.
-  vkCmdDrawIndexed(cmd, shell.indexCount(), 1, 0, 0, 0);
-  vkCmdEndRenderPass(cmd);
-  if (queries_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_.get(), 1);
+void ThinPass::setViews(const ViewsUniforms& v) {
+  std::memcpy(views_.mapped(), &v, sizeof(v));
 }
 
-double ThinPass::lastGpuMs() const {
-  if (!queries_) return -1.0;
-  std::array<std::uint64_t, 2> ts{};
-  VkResult r = vkGetQueryPoolResults(device_.handle(), queries_.get(), 0, 2, sizeof(ts), ts.data(),
-                                     sizeof(std::uint64_t), VK_QUERY_RESULT_64_BIT);
-  if (r != VK_SUCCESS) return -1.0;
-  const std::uint32_t bits = device_.timestampValidBits();
-  const std::uint64_t mask = bits >= 64 ? ~0ull : ((1ull << bits) - 1);
-  const std::uint64_t ticks = ((ts[1] & mask) - (ts[0] & mask)) & mask;
-  return double(ticks) * double(device_.properties().limits.timestampPeriod) * 1e-6;
+VkFramebuffer ThinPass::framebuffer(const OffscreenTarget& target, int slot, bool multiview) {
+  if (framebufferTarget_ != target.serial()) {
+    for (auto& f : framebuffers_) f.reset();
+    framebufferTarget_ = target.serial();
+  }
+  DeviceHandle<VkFramebuffer>& f = framebuffers_[std::size_t(slot)];
+  if (!f) {
+    VkImageView view = multiview ? target.arrayView() : target.layerView(slot);
+    f = gpu::framebuffer(device_, renderPasses_[multiview ? 1 : 0].get(), {&view, 1},
+                         target.width(), target.height(),
+                         multiview ? "thin framebuffer (multiview)"
+                                   : "thin framebuffer (layer " + std::to_string(slot) + ")");
+  }
+  return f.get();
+}
+
+void ThinPass::record(VkCommandBuffer cmd, const OffscreenTarget& target,
+                      const ShellGeometry& shell, bool multiview) {
+  multiview = multiview && target.layers() > 1;
+  VkPipeline p = pipeline(manualFilter_, multiview);
+  // Multiview: one render pass instance draws every layer (gl_ViewIndex);
+  // else one per layer, the push constant naming its view.
+  const int passes = multiview ? 1 : target.layers();
+  for (int pass = 0; pass < passes; ++pass) {
+    VkClearValue clear{};
+    clear.color = {{0.0f, 0.0f, 0.0f, 0.0f}};
+    VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+    begin.renderPass = renderPasses_[multiview ? 1 : 0].get();
+    begin.framebuffer = framebuffer(target, multiview ? 2 : pass, multiview);
+    begin.renderArea = {{0, 0}, {std::uint32_t(target.width()), std::uint32_t(target.height())}};
+    begin.clearValueCount = 1;
+    begin.pClearValues = &clear;
+    vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p);
+    VkViewport viewport{0.0f, 0.0f, float(target.width()), float(target.height()), 0.0f, 1.0f};
+    VkRect2D scissor = begin.renderArea;
+    vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vkCmdSetScissor(cmd, 0, 1, &scissor);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelineLayout_.get(), 0, 1,
+                            &set_, 0, nullptr);
+    pushFirstView(cmd, pipelineLayout_.get(), pass);
+    std::array<VkBuffer, 2> vbs{shell.vertices(), shell.params()};
+    std::array<VkDeviceSize, 2> offsets{0, 0};
+    vkCmdBindVertexBuffers(cmd, 0, 2, vbs.data(), offsets.data());
+    vkCmdBindIndexBuffer(cmd, shell.indices(), 0, VK_INDEX_TYPE_UINT32);
+    // One draw of every face from index 0, so gl_PrimitiveID is the face index.
+    vkCmdDrawIndexed(cmd, shell.indexCount(), 1, 0, 0, 0);
+    vkCmdEndRenderPass(cmd);
+  }
 }
 
 }  // namespace thinvol::gpu

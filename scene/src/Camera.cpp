@@ -24,6 +24,13 @@ Ray Camera::rayThrough(double x, double y) const {
         eye + right * (0.5 * ndcX * orthoWidth) + trueUp * (0.5 * ndcY * orthoHeight);
     return {origin, forward};
   }
+  if (fov) {
+    // The asymmetric frustum: ndc -1..1 spans [left, right] x [down, up].
+    const FrustumTangents f = frustum();
+    const double tx = f.left + 0.5 * (ndcX + 1.0) * (f.right - f.left);
+    const double ty = f.down + 0.5 * (ndcY + 1.0) * (f.up - f.down);
+    return {eye, glm::normalize(forward + right * tx + trueUp * ty)};
+  }
   double tanY = std::tan(0.5 * glm::radians(fovYDegrees));
   double tanX = tanY * double(width) / double(height);
   return {eye, glm::normalize(forward + right * (ndcX * tanX) + trueUp * (ndcY * tanY))};
@@ -42,12 +49,62 @@ glm::dvec2 Camera::project(const glm::dvec3& p) const {
   } else {
     double depth = glm::dot(rel, forward);
     if (!(depth > 0.0)) return glm::dvec2(std::numeric_limits<double>::quiet_NaN());
-    double tanY = std::tan(0.5 * glm::radians(fovYDegrees));
-    double tanX = tanY * double(width) / double(height);
-    ndcX = glm::dot(rel, right) / (depth * tanX);
-    ndcY = glm::dot(rel, trueUp) / (depth * tanY);
+    if (fov) {
+      const FrustumTangents f = frustum();
+      ndcX = 2.0 * (glm::dot(rel, right) / depth - f.left) / (f.right - f.left) - 1.0;
+      ndcY = 2.0 * (glm::dot(rel, trueUp) / depth - f.down) / (f.up - f.down) - 1.0;
+    } else {
+      double tanY = std::tan(0.5 * glm::radians(fovYDegrees));
+      double tanX = tanY * double(width) / double(height);
+      ndcX = glm::dot(rel, right) / (depth * tanX);
+      ndcY = glm::dot(rel, trueUp) / (depth * tanY);
+    }
   }
   return {0.5 * (ndcX + 1.0) * width, 0.5 * (1.0 - ndcY) * height};
+}
+
+glm::dvec3 Camera::forward() const {
+  return glm::normalize(target - eye);
+}
+
+glm::dvec3 Camera::right() const {
+  return glm::normalize(glm::cross(forward(), up));
+}
+
+glm::dvec3 Camera::trueUp() const {
+  return glm::cross(right(), forward());
+}
+
+FrustumTangents Camera::frustum() const {
+  if (fov)
+    return {std::tan(fov->angleLeft), std::tan(fov->angleRight), std::tan(fov->angleDown),
+            std::tan(fov->angleUp)};
+  const double tanY = std::tan(0.5 * glm::radians(fovYDegrees));
+  const double tanX = tanY * double(width) / double(height);
+  return {-tanX, tanX, -tanY, tanY};
+}
+
+Camera Camera::shifted(double offset) const {
+  Camera c = *this;
+  const glm::dvec3 d = right() * offset;
+  c.eye += d;
+  c.target += d;
+  return c;
+}
+
+Camera Camera::fromPose(const glm::dvec3& position, const glm::dquat& orientation,
+                        const FovAngles& fov, int width, int height) {
+  CHECK(width > 0 && height > 0);
+  CHECK(fov.angleRight > fov.angleLeft && fov.angleUp > fov.angleDown);
+  Camera c;
+  c.kind = Kind::Perspective;
+  c.width = width;
+  c.height = height;
+  c.eye = position;
+  c.target = position + orientation * glm::dvec3(0.0, 0.0, -1.0);
+  c.up = orientation * glm::dvec3(0.0, 1.0, 0.0);
+  c.fov = fov;
+  return c;
 }
 
 Camera Camera::fit(const glm::dvec3& lo, const glm::dvec3& hi, int width, int height) {

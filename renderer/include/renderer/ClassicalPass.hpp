@@ -2,11 +2,14 @@
 // volume in the modes of spec §3, with M_curv drawn inside it
 // depth-correctly. One render pass, two subpasses: (0) M_curv rasterised
 // with the same camera into an RGBA32F "hit" attachment (t of the nearest
-// hit inside the cropped box, headlight shade) with a depth test on t;
-// (1) a full-screen triangle whose fragments cast Camera::pixelRay's ray,
+// hit inside the cropped box, the surface's colour) with a depth test on t;
+// (1) a full-screen quad whose fragments cast Camera::pixelRay's ray,
 // clip it to the volume (and crop) box, read the hit as an input attachment,
 // march up to it and composite the surface behind what the volume left.
-// No wireframe and no selection overlay yet.
+// The surface carries the shell's per-vertex overlay (selections) and, with
+// RenderParams::wireframe, M_curv's edges (a geometry stage hands every
+// fragment its triangle's corners in pixels). Stereo: multiview over the
+// target's two layers, or the render pass once per layer.
 #pragma once
 
 #include <array>
@@ -18,6 +21,7 @@
 namespace thinvol::gpu {
 
 struct ClassicalUniforms;
+struct ViewsUniforms;
 
 class ClassicalPass {
  public:
@@ -34,38 +38,42 @@ class ClassicalPass {
   void bind(const VolumeTexture& volume, const ShellGeometry* shell);
   // Also decides whether M_curv is drawn (mode.w).
   void setUniforms(const ClassicalUniforms& u);
-  // Records the pass into target (shell null or drawSurface off: no M_curv).
+  void setViews(const ViewsUniforms& v);
+  // Records the pass for the target's views (one per layer; shell null or
+  // drawSurface off: no M_curv), multiview or one render pass per layer.
   Result<void> record(VkCommandBuffer cmd, const OffscreenTarget& target,
-                      const ShellGeometry* shell);
-  // GPU time of the last recorded pass in ms; negative without timestamps.
-  double lastGpuMs() const;
+                      const ShellGeometry* shell, bool multiview);
 
  private:
   const Device& device_;
   MemoryAllocator& allocator_;
-  DeviceHandle<VkRenderPass> renderPass_;
+  // [0]: one view per render pass, [1]: multiview over two layers.
+  std::array<DeviceHandle<VkRenderPass>, 2> renderPasses_;
   DeviceHandle<VkDescriptorSetLayout> setLayout_;
   DeviceHandle<VkPipelineLayout> pipelineLayout_;
-  DeviceHandle<VkShaderModule> surfaceVert_, surfaceFrag_, volumeVert_, volumeFrag_;
-  DeviceHandle<VkPipeline> surfacePipeline_;
-  // [0]: hardware trilinear filtering, [1]: eight texel fetches in the shader.
-  std::array<DeviceHandle<VkPipeline>, 2> volumePipelines_;
+  DeviceHandle<VkShaderModule> surfaceVert_, surfaceGeom_, surfaceFrag_, volumeVert_, volumeFrag_;
+  // Indexed [multiview]; the volume's also [hardware trilinear, shader trilinear].
+  std::array<DeviceHandle<VkPipeline>, 2> surfacePipelines_;
+  std::array<std::array<DeviceHandle<VkPipeline>, 2>, 2> volumePipelines_;
   DeviceHandle<VkDescriptorPool> pool_;
   VkDescriptorSet set_ = VK_NULL_HANDLE;
-  Buffer uniforms_;
-  DeviceHandle<VkQueryPool> queries_;
+  Buffer uniforms_, views_;
   bool manualFilter_ = true;
   bool hardwareTrilinear_ = false;
   bool drawSurface_ = false;
-  // The per-size attachments and the framebuffer over them and the target.
+  bool multiviewGeometry_ = false;  // multiviewGeometryShader: else stereo is two-pass
+  // The per-size attachments (as many layers as views under multiview, else
+  // one, reused by every view) and the framebuffers over them and the
+  // target: one under multiview, else one per layer.
   GpuImage hit_, depth_;
-  DeviceHandle<VkFramebuffer> framebuffer_;
-  VkImageView framebufferTarget_ = VK_NULL_HANDLE;
-  int width_ = 0, height_ = 0;
+  std::array<DeviceHandle<VkFramebuffer>, 2> framebuffers_;
+  std::uint64_t framebufferTarget_ = 0;
+  bool framebufferMultiview_ = false;
 
-  Result<void> ensureFramebuffer(const OffscreenTarget& target);
-  VkPipeline volumePipeline(bool manualFilter);
-  VkPipeline makePipeline(bool surface, bool manualFilter);
+  Result<void> ensureFramebuffers(const OffscreenTarget& target, bool multiview);
+  VkPipeline surfacePipeline(bool multiview);
+  VkPipeline volumePipeline(bool manualFilter, bool multiview);
+  VkPipeline makePipeline(bool surface, bool manualFilter, bool multiview);
 };
 
 }  // namespace thinvol::gpu

@@ -5,14 +5,31 @@
 //   auto r = Renderer::create();           // Unsupported "no device" without Vulkan
 //   r->setVolume(volume); r->setShell(shell);
 //   ImageRGBA img = *r->renderThin(camera, params);   // premultiplied, like the CPU reference
+//
+// A frame is a list of views (1, or 2 for a stereo pair) of the thin or the
+// classical view; both eyes go in one multiview pass (or one pass per view,
+// Frame::multiview = false, kept for comparison):
+//
+//   Frame f{FrameKind::Thin, {left, right}, params};
+//   FrameStats st = *r->renderFrame(f);            // into the renderer's RGBA32F target
+//   ImageRGBA l = *r->readView(0), rr = *r->readView(1);
+//   r->renderFrame(f, {{img, VK_FORMAT_R8G8B8A8_SRGB, w, h, 0}, {img, ..., 1}}, sync);  // XR
+//
+// A frame whose inputs (views, params, multiview, the volume and shell as
+// last set or updated) equal the last one's is not rendered again
+// (FrameStats::reused; rendersIssued() does not move); its image is reused,
+// also for the external images, which are written every frame.
 #pragma once
 
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "renderer/ClassicalPass.hpp"
 #include "renderer/Device.hpp"
+#include "renderer/ExternalTarget.hpp"
 #include "renderer/Instance.hpp"
 #include "renderer/MemoryAllocator.hpp"
 #include "renderer/OffscreenTarget.hpp"
@@ -36,6 +53,33 @@ struct GpuRenderStats {
   double gpuMs = -1.0;  // the pass between its timestamps; negative if unsupported
 };
 
+class ExternalTargetPass;
+class FrameSubmitter;
+
+enum class FrameKind { Thin, Classical };
+
+struct Frame {
+  FrameKind kind = FrameKind::Thin;
+  // 1 or 2 views (a stereo pair: left, right), all of the same size; each
+  // a perspective (symmetric, or asymmetric as OpenXR's XrFovf) or
+  // orthographic Camera, i.e. a pose and a projection.
+  std::vector<Camera> views;
+  RenderParams params;
+  // Two views: both in one render pass with VK_KHR_multiview (true), or one
+  // render pass per view (false; the comparison path).
+  bool multiview = true;
+  bool operator==(const Frame&) const = default;
+};
+
+struct FrameStats {
+  bool reused = false;  // unchanged inputs: nothing rendered, the last image kept
+  // GPU time of the passes of every view (timestamps before the first and
+  // after the last; not the readback or the copies into external images);
+  // 0 when reused, negative without timestamps. Multiview vs two-pass: the
+  // same frame with multiview true / false.
+  double gpuMs = -1.0;
+};
+
 class Renderer {
  public:
   static Result<std::unique_ptr<Renderer>> create(const RendererOptions& options = {});
@@ -54,13 +98,34 @@ class Renderer {
   Result<void> updateShellFaces(const Shell& shell, std::uint32_t firstFace,
                                 std::uint32_t faceCount);
 
-  // The thin view (paper Sect. 5.1) of the current volume and shell.
+  // The thin view (paper Sect. 5.1) of the current volume and shell: a
+  // one-view frame, read back.
   Result<ImageRGBA> renderThin(const Camera& camera, const RenderParams& params,
                                GpuRenderStats* stats = nullptr);
   // The classical view (`--context`) of the current volume, with the shell's
-  // M_curv drawn inside it when params.drawSurface (renderClassicalCpu's rules).
+  // M_curv drawn inside it when params.drawSurface (renderClassicalCpu's
+  // rules), its overlay colours and, with params.wireframe, its edges.
   Result<ImageRGBA> renderClassical(const Camera& camera, const RenderParams& params,
                                     GpuRenderStats* stats = nullptr);
+
+  // Renders the frame's views into the renderer's own target (or reuses the
+  // last frame's image when nothing changed), and with outputs (one per
+  // view, empty: none) writes view i into outputs[i] in the same
+  // submission, with sync's semaphores and fence. Waits for the GPU.
+  // BadInput for a frame without views, with more than two, of mixed sizes,
+  // or an output of another size or an unsupported format.
+  Result<FrameStats> renderFrame(const Frame& frame, std::span<const ExternalImage> outputs = {},
+                                 const FrameSync& sync = {});
+  // View i of the last frame rendered (or reused), read back.
+  Result<ImageRGBA> readView(int view);
+  // Every view of the frame, rendered (or reused) and read back.
+  Result<std::vector<ImageRGBA>> renderViews(const Frame& frame, FrameStats* stats = nullptr);
+
+  // Frames actually rendered since creation (reused frames do not count).
+  std::uint64_t rendersIssued() const { return rendersIssued_; }
+  // Forgets the last frame, so the next one is rendered whatever it is
+  // (benchmarks timing the same frame again).
+  void invalidate() { lastFrame_.reset(); }
 
   const Instance& instance() const { return *instance_; }
   const Device& device() const { return *device_; }
@@ -78,8 +143,22 @@ class Renderer {
   std::optional<VolumeTexture> volume_;
   std::optional<ShellGeometry> shell_;
   std::optional<OffscreenTarget> target_;
+  std::unique_ptr<ExternalTargetPass> external_;
+  std::unique_ptr<FrameSubmitter> submitter_;
+  DeviceHandle<VkQueryPool> queries_;
 
-  Result<void> ensureTarget(const Camera& camera);
+  // The unchanged-frame test: the last frame and the data generations it saw.
+  std::optional<Frame> lastFrame_;
+  std::uint64_t volumeGeneration_ = 0, shellGeneration_ = 0;
+  std::uint64_t lastVolumeGeneration_ = 0, lastShellGeneration_ = 0;
+  std::uint64_t rendersIssued_ = 0;
+  double lastGpuMs_ = -1.0;
+  bool readbackCurrent_ = false;  // the host buffer holds the target's current image
+
+  Result<void> ensureTarget(const Frame& frame);
+  void setThinUniforms(const Frame& frame);
+  void setClassicalUniforms(const Frame& frame);
+  double readTimestamps() const;
 
   // The volume's physical space, kept from setVolume.
   glm::ivec3 dims_{0};

@@ -15,6 +15,7 @@
 namespace thinvol::gpu {
 
 struct ThinUniforms;
+struct ViewsUniforms;
 
 class ThinPass {
  public:
@@ -22,8 +23,6 @@ class ThinPass {
   ~ThinPass();
   ThinPass(const ThinPass&) = delete;
   ThinPass& operator=(const ThinPass&) = delete;
-
-  VkRenderPass renderPass() const { return renderPass_.get(); }
 
   // Hardware trilinear filtering is faster but filters with reduced-precision
   // weights (8-bit fractions on llvmpipe's R8 path and on most GPUs), which
@@ -36,28 +35,32 @@ class ThinPass {
   // either is replaced).
   void bind(const VolumeTexture& volume, const ShellGeometry& shell);
   void setUniforms(const ThinUniforms& u);
-  // Records the pass into target, with timestamps around it when supported.
-  void record(VkCommandBuffer cmd, const OffscreenTarget& target, const ShellGeometry& shell);
-  // GPU time of the last recorded pass in ms (after its submission
-  // finished); negative without timestamp support.
-  double lastGpuMs() const;
+  void setViews(const ViewsUniforms& v);
+  // Records the pass for the target's views (one per layer): with multiview
+  // one render pass draws every layer, else one render pass per layer.
+  void record(VkCommandBuffer cmd, const OffscreenTarget& target, const ShellGeometry& shell,
+              bool multiview);
 
  private:
   const Device& device_;
-  DeviceHandle<VkRenderPass> renderPass_;
+  // [0]: one view per render pass, [1]: multiview over two layers.
+  std::array<DeviceHandle<VkRenderPass>, 2> renderPasses_;
   DeviceHandle<VkDescriptorSetLayout> setLayout_;
   DeviceHandle<VkPipelineLayout> pipelineLayout_;
   DeviceHandle<VkShaderModule> vert_, frag_;
-  // [0]: hardware trilinear filtering, [1]: eight texel fetches in the shader.
-  std::array<DeviceHandle<VkPipeline>, 2> pipelines_;
+  // [multiview][0: hardware trilinear filtering, 1: eight texel fetches in the shader].
+  std::array<std::array<DeviceHandle<VkPipeline>, 2>, 2> pipelines_;
   DeviceHandle<VkDescriptorPool> pool_;
   VkDescriptorSet set_ = VK_NULL_HANDLE;
-  Buffer uniforms_;
-  DeviceHandle<VkQueryPool> queries_;
+  Buffer uniforms_, views_;
   bool manualFilter_ = true;
   bool hardwareTrilinear_ = false;
+  // Framebuffers of the current target: [0, 1] per layer, [2] multiview.
+  std::array<DeviceHandle<VkFramebuffer>, 3> framebuffers_;
+  std::uint64_t framebufferTarget_ = 0;
 
-  VkPipeline pipeline(bool manualFilter);
+  VkPipeline pipeline(bool manualFilter, bool multiview);
+  VkFramebuffer framebuffer(const OffscreenTarget& target, int slot, bool multiview);
 };
 
 }  // namespace thinvol::gpu

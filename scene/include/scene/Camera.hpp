@@ -1,8 +1,12 @@
-// Cameras for the CPU reference (and, later, the GPU views): perspective or
-// orthographic, free position, and the `--fit` framing of spec §3.
+// Cameras for the CPU reference and the GPU views: perspective (symmetric,
+// or an asymmetric frustum as OpenXR's per-eye XrFovf) or orthographic,
+// free position, and the `--fit` framing of spec §3.
 #pragma once
 
+#include <optional>
+
 #include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
 
 namespace thinvol {
 
@@ -11,13 +15,30 @@ struct Ray {
   glm::dvec3 direction;  // unit
 };
 
+// An asymmetric perspective frustum, OpenXR's XrFovf: the angles (radians)
+// of the left, right, up and down clipping planes from the view direction;
+// left and down are negative for a frustum around the view direction.
+struct FovAngles {
+  double angleLeft = -0.5, angleRight = 0.5, angleUp = 0.5, angleDown = -0.5;
+  bool operator==(const FovAngles&) const = default;
+};
+
+// The image plane at unit distance: x in [left, right], y in [down, up]
+// (tangents of the frustum angles; symmetric: ±tanX, ±tanY).
+struct FrustumTangents {
+  double left, right, down, up;
+};
+
 struct Camera {
   enum class Kind { Perspective, Orthographic };
   Kind kind = Kind::Perspective;
   int width = 512, height = 512;
   glm::dvec3 eye{0, 0, 1}, target{0, 0, 0}, up{0, 1, 0};
-  double fovYDegrees = 40.0;               // perspective
+  double fovYDegrees = 40.0;               // perspective, symmetric (when fov is empty)
+  std::optional<FovAngles> fov;            // perspective: an asymmetric frustum instead
   double orthoWidth = 1, orthoHeight = 1;  // orthographic: the framed extent
+
+  bool operator==(const Camera&) const = default;
 
   // The ray through the centre of pixel (i, j), row 0 at the top.
   Ray pixelRay(int i, int j) const;
@@ -32,6 +53,23 @@ struct Camera {
   // camera (at or behind the eye plane) has no image: both coordinates NaN,
   // so it falls inside no rectangle.
   glm::dvec2 project(const glm::dvec3& p) const;
+
+  // The view basis (unit, right-handed: right × trueUp = -forward).
+  glm::dvec3 forward() const;
+  glm::dvec3 right() const;
+  glm::dvec3 trueUp() const;
+  // Perspective only: the frustum on the image plane at unit distance.
+  FrustumTangents frustum() const;
+
+  // The same camera moved by `offset` along its right vector, target too
+  // (parallel view axes): a stereo eye, offset = ∓ipd/2 for left/right.
+  Camera shifted(double offset) const;
+
+  // An OpenXR view: a pose (position, orientation; the view looks along -z
+  // of the orientation, +y up) and its per-eye XrFovf, in the units of the
+  // scene (the caller converts the stage's metres into the volume's frame).
+  static Camera fromPose(const glm::dvec3& position, const glm::dquat& orientation,
+                         const FovAngles& fov, int width, int height);
 
   // Spec §3 `--fit`: looking along -z at the box [lo, hi] (xy), pixel (i, j)
   // centre -> x = x0 + (i+1/2) w/W, y = y1 - (j+1/2) h/H.

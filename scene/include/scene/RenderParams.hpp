@@ -14,9 +14,13 @@ std::optional<RenderMode> parseRenderMode(std::string_view s);
 
 struct Box {
   glm::dvec3 lo{0.0}, hi{0.0};
+  bool operator==(const Box&) const = default;
 };
 
 struct RenderParams {
+  // Member-wise (new fields included): the GPU renderer skips a frame whose
+  // params, views and data did not change.
+  bool operator==(const RenderParams&) const = default;
   RenderMode mode = RenderMode::Dvr;
   // Transfer-function window in data units: values <= tfMin are transparent
   // black, >= tfMax opaque white, a linear grey ramp in between. The opacity

@@ -1,0 +1,233 @@
+#include "ExternalTargetPass.hpp"
+
+#include "PassSetup.hpp"
+#include "renderer/VulkanCheck.hpp"
+// SPIR-V compiled at build time from shaders/present.{vert,frag}.
+#include "present.frag.h"
+#include "present.vert.h"
+
+namespace thinvol::gpu {
+
+bool isSupportedExternalFormat(VkFormat format) {
+  return format == VK_FORMAT_R8G8B8A8_UNORM || format == VK_FORMAT_R8G8B8A8_SRGB ||
+         format == VK_FORMAT_B8G8R8A8_UNORM || format == VK_FORMAT_B8G8R8A8_SRGB;
+}
+
+namespace {
+
+bool isSrgb(VkFormat format) {
+  return format == VK_FORMAT_R8G8B8A8_SRGB || format == VK_FORMAT_B8G8R8A8_SRGB;
+}
+
+VkImageMemoryBarrier layerBarrier(VkImage image, std::uint32_t layer, VkImageLayout from,
+                                  VkImageLayout to, VkAccessFlags srcAccess,
+                                  VkAccessFlags dstAccess, std::uint32_t layerCount = 1) {
+  VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+  b.srcAccessMask = srcAccess;
+  b.dstAccessMask = dstAccess;
+  b.oldLayout = from;
+  b.newLayout = to;
+  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.image = image;
+  b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, layer, layerCount};
+  return b;
+}
+
+}  // namespace
+
+ExternalTargetPass::ExternalTargetPass(const Device& device) : device_(device) {
+  std::array<VkDescriptorSetLayoutBinding, 1> bindings{};
+  bindings[0] = {0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
+                 nullptr};
+  DescriptorSetup descriptors = singleDescriptorSet(device, bindings, "external target");
+  setLayout_ = std::move(descriptors.setLayout);
+  pipelineLayout_ = std::move(descriptors.pipelineLayout);
+  pool_ = std::move(descriptors.pool);
+  set_ = descriptors.set;
+  vert_ = shaderModule(device, present_vert_spv, sizeof(present_vert_spv), "present.vert");
+  frag_ = shaderModule(device, present_frag_spv, sizeof(present_frag_spv), "present.frag");
+  // texelFetch only; the sampler is required by the descriptor type.
+  VkSamplerCreateInfo si{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+  si.magFilter = si.minFilter = VK_FILTER_NEAREST;
+  si.addressModeU = si.addressModeV = si.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  VkSampler sampler = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateSampler(device.handle(), &si, nullptr, &sampler));
+  sampler_ = DeviceHandle<VkSampler>(device.handle(), sampler, vkDestroySampler);
+  device.setName(sampler, VK_OBJECT_TYPE_SAMPLER, "external target sampler");
+}
+
+ExternalTargetPass::~ExternalTargetPass() = default;
+
+const ExternalTargetPass::FormatPipeline& ExternalTargetPass::formatPipeline(VkFormat format) {
+  auto it = formats_.find(format);
+  if (it != formats_.end()) return it->second;
+  FormatPipeline fp;
+  // The layouts are changed by explicit barriers around the pass.
+  VkAttachmentDescription color{};
+  color.format = format;
+  color.samples = VK_SAMPLE_COUNT_1_BIT;
+  color.loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;  // every pixel is written
+  color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  color.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+  color.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  color.initialLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+  color.finalLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+  VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+  VkSubpassDescription subpass{};
+  subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+  subpass.colorAttachmentCount = 1;
+  subpass.pColorAttachments = &ref;
+  VkRenderPassCreateInfo rpi{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+  rpi.attachmentCount = 1;
+  rpi.pAttachments = &color;
+  rpi.subpassCount = 1;
+  rpi.pSubpasses = &subpass;
+  VkRenderPass rp = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateRenderPass(device_.handle(), &rpi, nullptr, &rp));
+  fp.renderPass = DeviceHandle<VkRenderPass>(device_.handle(), rp, vkDestroyRenderPass);
+  device_.setName(rp, VK_OBJECT_TYPE_RENDER_PASS, "external target render pass");
+
+  VkBool32 decode = isSrgb(format) ? VK_TRUE : VK_FALSE;
+  VkSpecializationMapEntry entry{0, 0, sizeof(VkBool32)};
+  VkSpecializationInfo spec{1, &entry, sizeof(decode), &decode};
+  std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
+  stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
+  stages[0].module = vert_.get();
+  stages[0].pName = "main";
+  stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
+  stages[1].module = frag_.get();
+  stages[1].pName = "main";
+  stages[1].pSpecializationInfo = &spec;
+  VkPipelineVertexInputStateCreateInfo vi{
+      VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+  VkPipelineInputAssemblyStateCreateInfo ia{
+      VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+  ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+  VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+  vp.viewportCount = 1;
+  vp.scissorCount = 1;
+  VkPipelineRasterizationStateCreateInfo rs{
+      VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+  rs.polygonMode = VK_POLYGON_MODE_FILL;
+  rs.cullMode = VK_CULL_MODE_NONE;
+  rs.lineWidth = 1.0f;
+  VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+  ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+  VkPipelineColorBlendAttachmentState blend{};
+  blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT |
+                         VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+  VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+  cb.attachmentCount = 1;
+  cb.pAttachments = &blend;
+  std::array<VkDynamicState, 2> dyn{VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+  VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+  dy.dynamicStateCount = std::uint32_t(dyn.size());
+  dy.pDynamicStates = dyn.data();
+  VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
+  info.stageCount = std::uint32_t(stages.size());
+  info.pStages = stages.data();
+  info.pVertexInputState = &vi;
+  info.pInputAssemblyState = &ia;
+  info.pViewportState = &vp;
+  info.pRasterizationState = &rs;
+  info.pMultisampleState = &ms;
+  info.pColorBlendState = &cb;
+  info.pDynamicState = &dy;
+  info.layout = pipelineLayout_.get();
+  info.renderPass = rp;
+  VkPipeline p = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateGraphicsPipelines(device_.handle(), VK_NULL_HANDLE, 1, &info, nullptr, &p));
+  fp.pipeline = DeviceHandle<VkPipeline>(device_.handle(), p, vkDestroyPipeline);
+  device_.setName(p, VK_OBJECT_TYPE_PIPELINE, "external target copy");
+  return formats_.emplace(format, std::move(fp)).first->second;
+}
+
+void ExternalTargetPass::record(VkCommandBuffer cmd, const OffscreenTarget& source,
+                                std::span<const ExternalImage> outputs) {
+  if (outputs.empty()) return;
+  if (boundSource_ != source.serial()) {
+    VkDescriptorImageInfo img{sampler_.get(), source.arrayView(),
+                              VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    w.dstSet = set_;
+    w.dstBinding = 0;
+    w.descriptorCount = 1;
+    w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+    w.pImageInfo = &img;
+    vkUpdateDescriptorSets(device_.handle(), 1, &w, 0, nullptr);
+    boundSource_ = source.serial();
+  }
+
+  // The source: from the passes' writes (or an earlier readback) to sampling.
+  VkImageMemoryBarrier in =
+      layerBarrier(source.image(), 0, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                   VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                   VK_ACCESS_SHADER_READ_BIT, std::uint32_t(source.layers()));
+  vkCmdPipelineBarrier(
+      cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+      VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0, 0, nullptr, 0, nullptr, 1, &in);
+  // The outputs: from the caller's layout to colour attachment; the stage
+  // chains with a window's acquire semaphore waited on at COLOR_ATTACHMENT_OUTPUT.
+  std::vector<VkImageMemoryBarrier> toAttachment, toFinal;
+  for (const ExternalImage& o : outputs) {
+    toAttachment.push_back(layerBarrier(o.image, o.layer, o.oldLayout,
+                                        VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, 0,
+                                        VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT));
+    toFinal.push_back(layerBarrier(o.image, o.layer, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                                   o.finalLayout, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                                   VK_ACCESS_MEMORY_READ_BIT));
+  }
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                       VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, 0, 0, nullptr, 0, nullptr,
+                       std::uint32_t(toAttachment.size()), toAttachment.data());
+
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const ExternalImage& o = outputs[i];
+    const FormatPipeline& fp = formatPipeline(o.format);
+    VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+    vi.image = o.image;
+    vi.viewType = VK_IMAGE_VIEW_TYPE_2D;
+    vi.format = o.format;
+    vi.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, o.layer, 1};
+    VkImageView view = VK_NULL_HANDLE;
+    CHECK_VK(vkCreateImageView(device_.handle(), &vi, nullptr, &view));
+    frameViews_.emplace_back(device_.handle(), view, vkDestroyImageView);
+    device_.setName(view, VK_OBJECT_TYPE_IMAGE_VIEW, "external image view " + std::to_string(i));
+    frameFramebuffers_.push_back(framebuffer(device_, fp.renderPass.get(), {&view, 1}, o.width,
+                                             o.height,
+                                             "external framebuffer " + std::to_string(i)));
+    VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+    begin.renderPass = fp.renderPass.get();
+    begin.framebuffer = frameFramebuffers_.back().get();
+    begin.renderArea = {{0, 0}, {std::uint32_t(o.width), std::uint32_t(o.height)}};
+    vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, fp.pipeline.get());
+    VkViewport viewport{0.0f, 0.0f, float(o.width), float(o.height), 0.0f, 1.0f};
+    vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vkCmdSetScissor(cmd, 0, 1, &begin.renderArea);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelineLayout_.get(), 0, 1,
+                            &set_, 0, nullptr);
+    pushFirstView(cmd, pipelineLayout_.get(), std::int32_t(i));
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    vkCmdEndRenderPass(cmd);
+  }
+
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                       VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, nullptr, 0, nullptr,
+                       std::uint32_t(toFinal.size()), toFinal.data());
+  VkImageMemoryBarrier out =
+      layerBarrier(source.image(), 0, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                   VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, 0, VK_ACCESS_TRANSFER_READ_BIT,
+                   std::uint32_t(source.layers()));
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                       0, 0, nullptr, 0, nullptr, 1, &out);
+}
+
+void ExternalTargetPass::releaseFrameObjects() {
+  frameFramebuffers_.clear();
+  frameViews_.clear();
+}
+
+}  // namespace thinvol::gpu
