@@ -2,6 +2,7 @@
 // in double precision. Rows are shared among threads.
 #include "scene/CpuRenderer.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <functional>
@@ -58,11 +59,37 @@ glm::vec4 finiteOrZero(const glm::dvec4& c, CpuRenderStats& stats) {
 }
 
 // The shell's per-vertex overlay at a fragment, over the rendered colour.
-glm::dvec4 withOverlay(const Shell& shell, const Face& f, const glm::dvec3& w, const glm::dvec4& c) {
+glm::dvec4 withOverlay(const Shell& shell, const Face& f, const glm::dvec3& w,
+                       const glm::dvec4& c) {
   if (shell.overlay.empty()) return c;
   glm::dvec4 o = w.x * glm::dvec4(shell.overlay[f[0]]) + w.y * glm::dvec4(shell.overlay[f[1]]) +
                  w.z * glm::dvec4(shell.overlay[f[2]]);
   return o + (1.0 - o.a) * c;
+}
+
+// The classical view's wireframe (shaders/classical_surface.frag's
+// kWireHalfWidthPx, kWireColor): a pixel whose centre lies within this many
+// pixels of an edge of the hit triangle, projected, takes this colour.
+constexpr double kWireHalfWidthPx = 0.75;
+const glm::dvec3 kWireColor(0.1, 0.1, 0.1);
+
+// Distance (pixels) from p to the line through a and b; far for a point edge.
+double lineDistance(const glm::dvec2& p, const glm::dvec2& a, const glm::dvec2& b) {
+  const glm::dvec2 e = b - a;
+  const double l = glm::length(e);
+  return l > 0.0 ? std::abs(e.x * (p.y - a.y) - e.y * (p.x - a.x)) / l : 1e30;
+}
+
+bool onWire(const Camera& camera, const MeshPair& mesh, const Face& f, int x, int y) {
+  glm::dvec2 c[3];
+  for (int k = 0; k < 3; ++k) {
+    c[k] = camera.project(mesh.curved[f[k]]);
+    if (!std::isfinite(c[k].x) || !std::isfinite(c[k].y)) return false;  // behind the eye
+  }
+  const glm::dvec2 p(x + 0.5, y + 0.5);
+  const double d = std::min(
+      {lineDistance(p, c[0], c[1]), lineDistance(p, c[1], c[2]), lineDistance(p, c[2], c[0])});
+  return d <= kWireHalfWidthPx;
 }
 
 }  // namespace
@@ -136,6 +163,16 @@ ImageRGBA renderClassicalCpu(const Volume& volume, const Shell* shell, const Cam
         glm::dvec3 n = faceNormal(shell->mesh.curved[f[0]], shell->mesh.curved[f[1]],
                                   shell->mesh.curved[f[2]]);
         glm::dvec3 s = surfaceColor * headlight(n, ray.direction);
+        // The per-vertex overlay (selections) over the shaded surface, as in
+        // the thin view, then the wireframe over both.
+        if (!shell->overlay.empty()) {
+          const glm::dvec3& w = hit.bary;
+          const glm::dvec4 o = w.x * glm::dvec4(shell->overlay[f[0]]) +
+                               w.y * glm::dvec4(shell->overlay[f[1]]) +
+                               w.z * glm::dvec4(shell->overlay[f[2]]);
+          s = glm::dvec3(o) + (1.0 - o.a) * s;
+        }
+        if (params.wireframe && onWire(camera, shell->mesh, f, x, y)) s = kWireColor;
         c += (1.0 - c.a) * glm::dvec4(s, 1.0);
       }
       image.at(x, y) = finiteOrZero(c, st);
