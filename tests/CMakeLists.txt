@@ -48,3 +48,18 @@ if(THINVOL_CLI_TEST_SOURCES)
   gtest_discover_tests(thinvol_cli_tests DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "THINVOL_TEST_OUTPUT_DIR=${CMAKE_BINARY_DIR}/test-output")
 endif()
+
+# The desktop window under Xvfb (started by the test), driven by xdotool,
+# with the validation layer on.
+file(GLOB THINVOL_DESKTOP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/desktop/*.cpp)
+if(THINVOL_DESKTOP_TEST_SOURCES)
+  add_executable(thinvol_desktop_tests ${THINVOL_DESKTOP_TEST_SOURCES})
+  target_include_directories(thinvol_desktop_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+  target_link_libraries(thinvol_desktop_tests PRIVATE thinvol_scene thinvol_warnings GTest::gtest_main
+                                                      nlohmann_json::nlohmann_json)
+  target_compile_definitions(thinvol_desktop_tests PRIVATE THINVOL_BINARY="$<TARGET_FILE:thinvol>"
+                                                        THINVOL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_dependencies(thinvol_desktop_tests thinvol)
+  gtest_discover_tests(thinvol_desktop_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "THINVOL_VALIDATION=1" TIMEOUT 300)
+endif()

@@ -1,12 +1,17 @@
 # xr_app: the thinvol binary. main.cpp parses arguments and wires the modules;
 # each subcommand lives in its own file under src/.
+# Dear ImGui: Debian's libimgui.a, which already holds the GLFW and Vulkan
+# backends (nothing of ImGui is compiled here); GLFW for the desktop window.
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
+
 file(GLOB THINVOL_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(thinvol_app STATIC ${THINVOL_APP_SOURCES})
 target_include_directories(thinvol_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(thinvol_app PUBLIC thinvol_scene thinvol_interaction thinvol_renderer CLI11::CLI11
                                   PRIVATE thinvol_warnings nlohmann_json::nlohmann_json
-                                          PkgConfig::TOMLPP)
+                                          PkgConfig::TOMLPP PkgConfig::IMGUI PkgConfig::GLFW)
 # The shipped settings are read from the source tree's config/ folder.
 target_compile_definitions(thinvol_app PRIVATE THINVOL_VERSION="${PROJECT_VERSION}"
                                                THINVOL_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
@@ -14,3 +19,6 @@ target_compile_definitions(thinvol_app PRIVATE THINVOL_VERSION="${PROJECT_VERSIO
 add_executable(thinvol main.cpp)
 target_link_libraries(thinvol PRIVATE thinvol_app thinvol_warnings)
 set_target_properties(thinvol PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# The Vulkan idiom `VkFooCreateInfo info{VK_STRUCTURE_TYPE_FOO_CREATE_INFO};`
+# (the window's swapchain code) zero-initialises every other member on purpose.
+target_compile_options(thinvol_app PRIVATE -Wno-missing-field-initializers)

@@ -33,13 +33,16 @@ std::vector<VkPhysicalDevice> enumerate(VkInstance instance) {
   return devices;
 }
 
-int graphicsQueueFamily(VkPhysicalDevice pd) {
+using QueueFamilyFilter = std::function<bool(VkPhysicalDevice, std::uint32_t)>;
+
+int graphicsQueueFamily(VkPhysicalDevice pd, const QueueFamilyFilter& filter = {}) {
   std::uint32_t n = 0;
   vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, nullptr);
   std::vector<VkQueueFamilyProperties> families(n);
   vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, families.data());
   for (std::uint32_t i = 0; i < n; ++i)
-    if (families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) return int(i);
+    if ((families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) && (!filter || filter(pd, i)))
+      return int(i);
   return -1;
 }
 
@@ -95,6 +98,10 @@ Result<std::unique_ptr<Device>> Device::create(const Instance& instance,
                                                const DeviceOptions& options) {
   auto devices = enumerate(instance.handle());
   auto infos = listPhysicalDevices(instance.handle());
+  if (options.queueFamilyFilter)
+    for (auto& info : infos)
+      info.usable =
+          info.usable && graphicsQueueFamily(devices[info.index], options.queueFamilyFilter) >= 0;
   int chosen = -1;
   if (options.deviceIndex >= 0) {
     if (options.deviceIndex >= int(infos.size()))
@@ -104,7 +111,8 @@ Result<std::unique_ptr<Device>> Device::create(const Instance& instance,
     if (!infos[options.deviceIndex].usable)
       return badInput("--device", "device " + std::to_string(options.deviceIndex) + " (" +
                                       infos[options.deviceIndex].name +
-                                      ") lacks Vulkan 1.2, a graphics queue or geometryShader");
+                                      ") lacks Vulkan 1.2, a graphics queue (that can present, for "
+                                      "a window) or geometryShader");
     chosen = options.deviceIndex;
   } else {
     for (const auto& info : infos)
@@ -117,7 +125,7 @@ Result<std::unique_ptr<Device>> Device::create(const Instance& instance,
   dev->physical_ = devices[chosen];
   vkGetPhysicalDeviceProperties(dev->physical_, &dev->properties_);
   vkGetPhysicalDeviceMemoryProperties(dev->physical_, &dev->memory_);
-  dev->queueFamily_ = std::uint32_t(graphicsQueueFamily(dev->physical_));
+  dev->queueFamily_ = std::uint32_t(graphicsQueueFamily(dev->physical_, options.queueFamilyFilter));
   {
     std::uint32_t n = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(dev->physical_, &n, nullptr);

@@ -24,7 +24,12 @@ CommandRun addFlattenCommand(CLI::App& app, const GlobalOptions& g);
 CommandRun addExportCommand(CLI::App& app, const GlobalOptions& g);
 CommandRun addApplyCommand(CLI::App& app, const GlobalOptions& g);
 CommandRun addBenchCommand(CLI::App& app, const GlobalOptions& g);
-// `thinvol` with no subcommand: the main job on the built-in demo.
+CommandRun addDesktopCommand(CLI::App& app, const GlobalOptions& g);
+// `thinvol` with no subcommand: the main job on the built-in demo — XR if a
+// runtime answers, else the desktop window if a display exists, else
+// renderDemoHeadless (DesktopCommand.cpp).
 Result<int> runMainJob(const GlobalOptions& g);
+// The headless render of the demo scroll to thinvol-demo.png (RenderCommand.cpp).
+Result<int> renderDemoHeadless(const GlobalOptions& g);
 
 }  // namespace thinvol::app

@@ -139,13 +139,13 @@ CommandRun addRenderCommand(CLI::App& app, const GlobalOptions& g) {
   };
 }
 
-Result<int> runMainJob(const GlobalOptions& g) {
-  // XR and the desktop window are not part of this build yet: the main job
-  // is the headless render of the demo scroll, unrolled.
+Result<int> renderDemoHeadless(const GlobalOptions& g) {
+  // The main job's last resort (no XR runtime, no display): the headless
+  // render of the demo scroll, unrolled.
   const char* out = "thinvol-demo.png";
   if (!g.quiet)
     std::fprintf(stderr,
-                 "thinvol: no XR or desktop mode in this build; rendering the built-in scroll demo "
+                 "thinvol: no XR runtime and no display; rendering the built-in scroll demo "
                  "headless (thin view, --fit) to %s\n",
                  out);
   SceneInputOptions in;

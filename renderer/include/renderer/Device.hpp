@@ -32,6 +32,10 @@ struct DeviceOptions {
   std::vector<const char*> extensions;  // extra (VK_KHR_swapchain for a window)
   // Creates the device instead of vkCreateDevice (XR_KHR_vulkan_enable2).
   std::function<VkResult(VkPhysicalDevice, const VkDeviceCreateInfo&, VkDevice*)> createHook;
+  // An extra requirement on the graphics queue family (a window: that it can
+  // present to the window's surface). A device without such a family is not
+  // usable. Empty: any graphics family.
+  std::function<bool(VkPhysicalDevice, std::uint32_t family)> queueFamilyFilter;
 };
 
 class Device {

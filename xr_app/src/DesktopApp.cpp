@@ -1,0 +1,289 @@
+#include "DesktopApp.hpp"
+
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+
+#include <imgui.h>
+
+#include "renderer/VulkanCheck.hpp"
+
+namespace thinvol::app {
+
+namespace {
+
+volatile std::sig_atomic_t gStop = 0;
+extern "C" void onStopSignal(int) {
+  gStop = 1;
+}
+
+int modeIndex(RenderMode m) {
+  return int(m);  // dvr, iso, iso-distance, mip: the panel's order
+}
+
+}  // namespace
+
+DesktopApp::DesktopApp(DesktopScene scene, const DesktopOptions& options, const GlobalOptions& g)
+    : data_(std::move(scene)), options_(options), g_(g) {}
+
+DesktopApp::~DesktopApp() {
+  // GPU objects of the window before the surface, the surface before the
+  // renderer's instance.
+  if (swapchain_) swapchain_->waitIdle();
+  imgui_.reset();
+  upload_.reset();
+  swapchain_.reset();
+  if (surface_ && renderer_) vkDestroySurfaceKHR(renderer_->instance().handle(), surface_, nullptr);
+}
+
+Result<std::unique_ptr<DesktopApp>> DesktopApp::create(DesktopScene scene,
+                                                       const DesktopOptions& options,
+                                                       const GlobalOptions& g) {
+  std::unique_ptr<DesktopApp> app(new DesktopApp(std::move(scene), options, g));
+  TV_TRY(app->init());
+  return app;
+}
+
+Result<void> DesktopApp::init() {
+  const Camera& start = data_.settings.context ? data_.context.camera : data_.thin.camera;
+  panelWidth_ = options_.noPanel ? 0 : options_.panelWidth;
+  auto window = DesktopWindow::open(start.width + panelWidth_, start.height, "thinvol");
+  if (!window) return window.error();
+  window_ = std::move(*window);
+
+  gpu::RendererOptions ro;
+  ro.instance.extensions = window_->instanceExtensions();
+  // The surface is made right after the instance, so that the device can be
+  // chosen with a queue family that presents to it.
+  ro.instance.createHook = [this](const VkInstanceCreateInfo& info, VkInstance* out) {
+    VkResult r = vkCreateInstance(&info, nullptr, out);
+    if (r == VK_SUCCESS && window_->createSurface(*out, &surface_) != VK_SUCCESS)
+      surface_ = VK_NULL_HANDLE;
+    return r;
+  };
+  ro.device.extensions = {VK_KHR_SWAPCHAIN_EXTENSION_NAME};
+  ro.device.deviceIndex = options_.device;
+  ro.device.queueFamilyFilter = [this](VkPhysicalDevice pd, std::uint32_t family) {
+    VkBool32 ok = VK_FALSE;
+    return surface_ &&
+           vkGetPhysicalDeviceSurfaceSupportKHR(pd, family, surface_, &ok) == VK_SUCCESS &&
+           ok == VK_TRUE;
+  };
+  auto renderer = gpu::Renderer::create(ro);
+  if (!renderer) return renderer.error();
+  renderer_ = std::move(*renderer);
+  TV_TRY(renderer_->setVolume(data_.scene.volume));
+  TV_TRY(renderer_->setShell(data_.shell));
+  swapchain_ = std::make_unique<DesktopSwapchain>(renderer_->device(), surface_);
+  int fw = 0, fh = 0;
+  window_->framebufferSize(fw, fh);
+  swapchain_->recreate(std::uint32_t(std::max(fw, 1)), std::uint32_t(std::max(fh, 1)));
+  recreate_ = false;
+  upload_ = std::make_unique<DesktopViewUpload>(renderer_->device(), swapchain_->format());
+  imgui_ = std::make_unique<DesktopImGui>(*window_, renderer_->device(), *swapchain_);
+
+  const Camera& tc = data_.thin.camera;
+  thinCamera_ = DesktopCamera(tc, tc.eye.z < tc.target.z);
+  contextCamera_ = DesktopCamera(data_.context.camera);
+  index_ = std::make_unique<interaction::BrushIndex>(data_.shell.mesh.flat);
+  baseOverlay_ = data_.shell.overlay;
+
+  // The panel starts from the resolved settings.
+  const RenderParams& p = data_.thin.params;
+  auto [vmin, vmax] = data_.scene.volume.valueRange();
+  state_.mode = modeIndex(p.mode);
+  state_.tfMin = float(p.tfMin);
+  state_.tfMax = float(p.tfMax);
+  state_.iso = float(p.iso);
+  state_.valueMin = float(std::min(vmin, p.tfMin));
+  state_.valueMax = float(std::max(vmax, p.tfMax));
+  state_.step = float(p.stepVoxels);
+  state_.front = float(data_.settings.front);
+  state_.back = float(data_.settings.back);
+  state_.lengthMax = float(std::max({10.0 * data_.scene.volume.minSpacing(),
+                                     4.0 * data_.settings.front, 4.0 * data_.settings.back}));
+  state_.context = data_.settings.context;
+  state_.perspective = data_.thin.camera.kind == Camera::Kind::Perspective;
+  state_.backface = thinCamera_.inside();
+  const auto& tool = data_.settings.tool;
+  state_.tool = int(tool.tool);
+  state_.sign = tool.sign;
+  state_.strength = float(tool.strength);
+  state_.brushSize = float(options_.brushRadius);
+  state_.vertexCount = data_.shell.vertexCount();
+  state_.hasSession = !options_.sessionDir.empty();
+
+  if (!options_.sessionDir.empty()) {
+    snapshot();
+    autosave_ = std::make_unique<interaction::SessionAutosave>([this]() -> Result<void> {
+      Snapshot s;
+      {
+        std::lock_guard<std::mutex> lock(snapshotMutex_);
+        s = snapshot_;
+      }
+      return interaction::saveSession(options_.sessionDir, s.settings, s.curved, s.faces, s.front,
+                                      s.back);
+    });
+  }
+  return {};
+}
+
+void DesktopApp::layout(int fbWidth, int fbHeight) {
+  // The panel keeps its width while the window leaves the view at least a
+  // quarter of it.
+  panelWidth_ = options_.noPanel ? 0 : std::min(options_.panelWidth, fbWidth * 3 / 4);
+  int w = std::max(1, fbWidth - panelWidth_), h = std::max(1, fbHeight);
+  if (w != viewWidth_ || h != viewHeight_) dirty_ = true;
+  viewWidth_ = w;
+  viewHeight_ = h;
+  thinCamera_.resize(w, h);
+  contextCamera_.resize(w, h);
+}
+
+RenderParams DesktopApp::currentParams() const {
+  RenderParams p = state_.context ? data_.context.params : data_.thin.params;
+  p.mode = RenderMode(state_.mode);
+  p.tfMin = state_.tfMin;
+  p.tfMax = state_.tfMax;
+  p.iso = state_.iso;
+  p.stepVoxels = state_.step;
+  if (state_.context && state_.cropBox && selectedCount_ > 0)
+    if (auto box = interaction::selectionBox(data_.shell, selection_)) p.crop = box;
+  return p;
+}
+
+Result<void> DesktopApp::renderView() {
+  const Camera& cam = activeCamera().camera();
+  RenderParams params = currentParams();
+  gpu::GpuRenderStats stats;
+  auto image = state_.context ? renderer_->renderClassical(cam, params, &stats)
+                              : renderer_->renderThin(cam, params, &stats);
+  if (!image) return image.error();
+  swapchain_->waitIdle();  // the staging buffer may still be read by the last frame
+  upload_->setImage(*image);
+  ++renders_;
+  gpuMs_ = stats.gpuMs;
+  dirty_ = false;
+  return {};
+}
+
+Result<bool> DesktopApp::frame(bool readBack) {
+  auto t0 = std::chrono::steady_clock::now();
+  static auto last = t0;
+  double dt = std::chrono::duration<double>(t0 - last).count();
+  last = t0;
+  int fw = 0, fh = 0;
+  window_->framebufferSize(fw, fh);
+  if (fw <= 0 || fh <= 0) return false;  // minimised: no rendering
+  VkExtent2D ext = swapchain_->extent();
+  if (recreate_ || ext.width != std::uint32_t(fw) || ext.height != std::uint32_t(fh)) {
+    swapchain_->recreate(std::uint32_t(fw), std::uint32_t(fh));
+    imgui_->setMinImageCount(swapchain_->minImageCount());
+    recreate_ = false;
+    ext = swapchain_->extent();
+  }
+  layout(int(ext.width), int(ext.height));
+
+  imgui_->newFrame();
+  handleEvents(dt);
+  state_.canUndo = undo_.canUndo() || !stroke_.empty();
+  state_.canRedo = undo_.canRedo();
+  state_.undoCount = undo_.undoCount();
+  state_.selected = selectedCount_;
+  state_.frameMs = frameMs_;
+  state_.gpuMs = gpuMs_;
+  state_.renders = renders_;
+  if (panelWidth_ > 0) {
+    PanelActions a =
+        panel_.draw(state_, float(viewWidth_), 0.0f, float(panelWidth_), float(viewHeight_));
+    applyPanel(a);
+  }
+  drawBrushFeedback();
+  if (dirty_ || !upload_->hasImage()) {
+    if (auto r = renderView(); !r) {
+      ImGui::EndFrame();
+      return r.error();
+    }
+  }
+  DesktopSwapchain::Frame f;
+  if (!swapchain_->begin(f)) {
+    recreate_ = true;
+    ImGui::EndFrame();
+    return false;
+  }
+  upload_->record(f.cmd, f.image, ext, readBack && !options_.screenshot.empty());
+  imgui_->render(f.cmd, swapchain_->renderPass(), f.framebuffer, ext);
+  if (readBack && !options_.screenshotWindow.empty())
+    upload_->recordWindowReadBack(f.cmd, f.image, ext);
+  if (!swapchain_->end(f)) recreate_ = true;
+  ++frames_;
+  double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  frameMs_ = frames_ == 1 ? ms : 0.9 * frameMs_ + 0.1 * ms;
+  return true;
+}
+
+Result<int> DesktopApp::run() {
+  std::signal(SIGINT, onStopSignal);
+  std::signal(SIGTERM, onStopSignal);
+  bool ready = false, haveShot = false;
+  Result<void> failure;
+  while (!quit_ && !gStop && !window_->shouldClose()) {
+    // Idle (nothing dragged, nothing to re-render): wait for input instead
+    // of spinning; scripted runs (--frames) never wait.
+    bool idle = drag_ == Drag::None && !dirty_ && options_.frames == 0;
+    window_->pollEvents(idle ? 0.05 : 0.0);
+    bool lastFrame = options_.frames > 0 && int(frames_) + 1 >= options_.frames;
+    const bool shots = !options_.screenshot.empty() || !options_.screenshotWindow.empty();
+    auto drawn = frame(lastFrame && shots);
+    if (!drawn) {
+      failure = drawn.error();
+      break;
+    }
+    if (!*drawn) {
+      window_->pollEvents(0.1);
+      continue;
+    }
+    if (lastFrame) haveShot = shots;
+    if (!ready && !options_.readyFile.empty()) {
+      ready = true;
+      std::ofstream(options_.readyFile)
+          << "{\"view_width\": " << viewWidth_ << ", \"view_height\": " << viewHeight_
+          << ", \"panel_width\": " << panelWidth_ << "}\n";
+    }
+    if (options_.frames > 0 && int(frames_) >= options_.frames) break;
+  }
+  endStroke();
+  if (!lengthStroke_.empty()) undo_.push(std::move(lengthStroke_));
+  // Saved on every exit path, a failed frame included.
+  Result<void> saved = saveNow();
+  if (failure.ok() && (!options_.screenshot.empty() || !options_.screenshotWindow.empty())) {
+    for (int tries = 0; !haveShot && tries < 10; ++tries) {
+      auto drawn = frame(true);
+      if (!drawn) {
+        failure = drawn.error();
+        break;
+      }
+      haveShot = *drawn;
+    }
+    swapchain_->waitIdle();
+    if (haveShot && !options_.screenshot.empty()) {
+      TV_TRY(writePng(options_.screenshot, upload_->readBackImage()));
+      if (!g_.quiet) std::fprintf(stderr, "wrote %s\n", options_.screenshot.c_str());
+    }
+    if (haveShot && !options_.screenshotWindow.empty()) {
+      TV_TRY(writePng(options_.screenshotWindow, upload_->readBackWindow()));
+      if (!g_.quiet) std::fprintf(stderr, "wrote %s\n", options_.screenshotWindow.c_str());
+    }
+  }
+  if (!options_.dumpState.empty()) TV_TRY(writeDump(options_.dumpState));
+  if (!failure.ok()) return failure.error();
+  if (!saved.ok()) return saved.error();
+  if (!g_.quiet)
+    std::fprintf(stderr, "desktop: %zu frames, %zu renders%s%s\n", frames_, renders_,
+                 options_.sessionDir.empty() ? "" : "; session saved to ",
+                 options_.sessionDir.c_str());
+  return 0;
+}
+
+}  // namespace thinvol::app

@@ -1,0 +1,141 @@
+// `thinvol desktop`: the window, the renderer, the panel and the edits of one
+// session. DesktopApp.cpp holds the set-up and the frame loop, DesktopEdits.cpp
+// what the mouse, the keys and the panel do to the session.
+//
+// The 3-D view is re-rendered only when its inputs change (camera, render
+// settings, an edit, the view's size); other frames copy the last render
+// (renderCount() counts renders, for the bench's unchanged-frame check).
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "Commands.hpp"
+#include "DesktopCamera.hpp"
+#include "DesktopImGui.hpp"
+#include "DesktopSwapchain.hpp"
+#include "DesktopViewUpload.hpp"
+#include "DesktopWindow.hpp"
+#include "Panel.hpp"
+#include "SceneInputs.hpp"
+#include "ViewOptions.hpp"
+#include "interaction/Brush.hpp"
+#include "interaction/Selection.hpp"
+#include "interaction/Session.hpp"
+#include "interaction/SessionAutosave.hpp"
+#include "interaction/UndoStack.hpp"
+#include "renderer/Renderer.hpp"
+
+namespace thinvol::app {
+
+struct DesktopOptions {
+  int panelWidth = 300;  // pixels, docked right of the view
+  bool noPanel = false;
+  int frames = 0;  // > 0: exit after this many frames
+  std::string screenshot, screenshotWindow, dumpState, readyFile;
+  std::string sessionDir;     // empty: nothing is saved
+  double brushRadius = 20.0;  // screen-circle radius, pixels
+  int device = -1;
+};
+
+// What the app starts from (DesktopCommand loads it).
+struct DesktopScene {
+  LoadedScene scene;
+  Shell shell;
+  ResolvedView thin, context;  // the two views' settings and start cameras
+  interaction::SessionSettings settings;
+};
+
+class DesktopApp {
+ public:
+  static Result<std::unique_ptr<DesktopApp>> create(DesktopScene scene,
+                                                    const DesktopOptions& options,
+                                                    const GlobalOptions& g);
+  ~DesktopApp();
+  DesktopApp(const DesktopApp&) = delete;
+  DesktopApp& operator=(const DesktopApp&) = delete;
+
+  // The frame loop until --frames, the window closes, Ctrl+Q or a signal;
+  // then saves (with --session), writes --screenshot and --dump-state.
+  Result<int> run();
+  std::size_t renderCount() const { return renders_; }
+
+ private:
+  DesktopApp(DesktopScene scene, const DesktopOptions& options, const GlobalOptions& g);
+  Result<void> init();
+  // One frame: input, panel, render if dirty, present. False: nothing drawn
+  // (minimised or the swapchain was recreated).
+  Result<bool> frame(bool readBack);
+  void layout(int fbWidth, int fbHeight);
+  Result<void> renderView();
+  RenderParams currentParams() const;
+  DesktopCamera& activeCamera() { return state_.context ? contextCamera_ : thinCamera_; }
+
+  // DesktopEdits.cpp
+  void handleEvents(double dt);
+  void handleKey(const InputEvent& e);
+  void applyPanel(const PanelActions& a);
+  void paint(double x0, double y0, double x1, double y1, double dt);
+  void endStroke();
+  void select(const interaction::ScreenRect& rect);
+  void updateOverlay();
+  void undo(bool redo);
+  void setGlobalLengths();
+  void drawBrushFeedback();
+  Result<void> uploadAll();
+  void snapshot();  // the session as it is now, for the autosave worker
+  Result<void> saveNow();
+  Result<void> writeDump(const std::string& path) const;
+  interaction::ToolSettings toolSettings() const;
+
+  DesktopScene data_;
+  DesktopOptions options_;
+  GlobalOptions g_;
+  // Destroyed bottom-up: the ImGui backend, swapchain and surface before the
+  // renderer's device and instance.
+  std::unique_ptr<DesktopWindow> window_;
+  std::unique_ptr<gpu::Renderer> renderer_;
+  VkSurfaceKHR surface_ = VK_NULL_HANDLE;
+  std::unique_ptr<DesktopSwapchain> swapchain_;
+  std::unique_ptr<DesktopViewUpload> upload_;
+  std::unique_ptr<DesktopImGui> imgui_;
+  bool recreate_ = true;
+
+  Panel panel_;
+  PanelState state_;
+  DesktopCamera thinCamera_, contextCamera_;
+  int viewWidth_ = 1, viewHeight_ = 1, panelWidth_ = 0;
+  bool dirty_ = true;
+  std::size_t renders_ = 0, frames_ = 0;
+  double gpuMs_ = -1.0, frameMs_ = 0.0;
+
+  // Edits.
+  std::unique_ptr<interaction::BrushIndex> index_;
+  interaction::UndoStack undo_;
+  interaction::ChangeSet stroke_, lengthStroke_;
+  interaction::SelectionMask selection_;
+  std::vector<glm::vec4> baseOverlay_;  // --overlay's map, under the selection's highlight
+  std::size_t selectedCount_ = 0;
+  enum class Drag { None, Paint, Adjust, Select, Orbit, Pan };
+  Drag drag_ = Drag::None;
+  double dragX0_ = 0, dragY0_ = 0, lastX_ = 0, lastY_ = 0;
+  double adjustSize0_ = 0, adjustStrength0_ = 0;
+  bool quit_ = false;
+
+  // Autosave: the worker saves the latest snapshot, taken under the mutex.
+  struct Snapshot {
+    interaction::SessionSettings settings;
+    std::vector<glm::dvec3> curved;
+    std::vector<Face> faces;
+    std::vector<double> front, back;
+  };
+  std::mutex snapshotMutex_;
+  Snapshot snapshot_;
+  std::unique_ptr<interaction::SessionAutosave> autosave_;
+  std::size_t saves_ = 0;
+};
+
+}  // namespace thinvol::app
