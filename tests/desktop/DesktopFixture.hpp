@@ -85,10 +85,12 @@ struct Child {
   }
 };
 
-inline Child spawn(const std::vector<std::string>& args, const fs::path& out, const fs::path& err) {
+inline Child spawn(const std::vector<std::string>& args, const fs::path& out, const fs::path& err,
+                   const fs::path& cwd = {}) {
   Child c;
   c.pid = fork();
   if (c.pid == 0) {
+    if (!cwd.empty() && chdir(cwd.c_str()) != 0) _exit(126);
     int o = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     int e = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     int in = open("/dev/null", O_RDONLY);

@@ -88,6 +88,37 @@ TEST_F(DesktopTest, ContinuesASessionAndSavesItOnExit) {
                      "--session", "drop the data options");
 }
 
+// `thinvol` without a subcommand: no XR runtime here, a display exists, so
+// it opens the desktop window on the demo (and says so); SIGTERM ends it
+// cleanly (exit 0, the same path as closing the window).
+TEST_F(DesktopTest, MainJobOpensTheWindowWhenADisplayExists) {
+  if (!onPath("xdotool")) GTEST_SKIP() << "xdotool is not installed";
+  Child app = spawn({THINVOL_BINARY}, dir / "stdout.txt", dir / "stderr.txt", dir);
+  EXPECT_TRUE(xdo("search --sync --name '^thinvol$'")) << slurp(dir / "stderr.txt");
+  kill(app.pid, SIGTERM);
+  EXPECT_EQ(app.wait(std::chrono::seconds(60)), 0) << slurp(dir / "stderr.txt");
+  std::string err = slurp(dir / "stderr.txt");
+  EXPECT_NE(err.find("opening the desktop window"), std::string::npos) << err;
+  expectNoValidation(err);
+  EXPECT_FALSE(fs::exists(dir / "thinvol-demo.png"));
+}
+
+// Neither XR nor a display: the headless render of the demo, said on stderr.
+TEST_F(DesktopTest, MainJobRendersHeadlessWithoutADisplay) {
+  std::string saved = std::getenv("DISPLAY") ? std::getenv("DISPLAY") : "";
+  unsetenv("DISPLAY");
+  unsetenv("WAYLAND_DISPLAY");
+  Child app = spawn({THINVOL_BINARY}, dir / "stdout.txt", dir / "stderr.txt", dir);
+  int code = app.wait(std::chrono::seconds(120));
+  setenv("DISPLAY", saved.c_str(), 1);
+  std::string err = slurp(dir / "stderr.txt");
+  EXPECT_EQ(code, 0) << err;
+  EXPECT_NE(err.find("no XR runtime and no display"), std::string::npos) << err;
+  auto png = readPngRGBA(dir / "thinvol-demo.png");
+  ASSERT_TRUE(png.ok()) << err;
+  EXPECT_EQ(png->width, 900);
+}
+
 class DesktopDocs : public CliFixture {};
 
 // docs/cli.md stays true to `thinvol desktop --help` (as tests/cli does for

@@ -45,6 +45,9 @@ Result<std::unique_ptr<DesktopApp>> DesktopApp::create(DesktopScene scene,
 }
 
 Result<void> DesktopApp::init() {
+  // From before the window shows: SIGINT/SIGTERM end the loop, which saves.
+  std::signal(SIGINT, onStopSignal);
+  std::signal(SIGTERM, onStopSignal);
   const Camera& start = data_.settings.context ? data_.context.camera : data_.thin.camera;
   panelWidth_ = options_.noPanel ? 0 : options_.panelWidth;
   auto window = DesktopWindow::open(start.width + panelWidth_, start.height, "thinvol");
@@ -224,8 +227,21 @@ Result<bool> DesktopApp::frame(bool readBack) {
 }
 
 Result<int> DesktopApp::run() {
-  std::signal(SIGINT, onStopSignal);
-  std::signal(SIGTERM, onStopSignal);
+  try {
+    return runLoop();
+  } catch (...) {
+    // An internal error (a failed Vulkan call) still saves the edits made so
+    // far, then goes on to main's one-line report.
+    try {
+      endStroke();
+      (void)saveNow();
+    } catch (...) {
+    }
+    throw;
+  }
+}
+
+Result<int> DesktopApp::runLoop() {
   bool ready = false, haveShot = false;
   Result<void> failure;
   while (!quit_ && !gStop && !window_->shouldClose()) {

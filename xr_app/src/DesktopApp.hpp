@@ -66,6 +66,7 @@ class DesktopApp {
  private:
   DesktopApp(DesktopScene scene, const DesktopOptions& options, const GlobalOptions& g);
   Result<void> init();
+  Result<int> runLoop();
   // One frame: input, panel, render if dirty, present. False: nothing drawn
   // (minimised or the swapchain was recreated).
   Result<bool> frame(bool readBack);
