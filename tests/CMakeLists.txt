@@ -48,3 +48,21 @@ if(THINVOL_CLI_TEST_SOURCES)
   gtest_discover_tests(thinvol_cli_tests DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "THINVOL_TEST_OUTPUT_DIR=${CMAKE_BINARY_DIR}/test-output")
 endif()
+
+# The XR app on the real Monado runtime (null compositor) with both
+# validation layers on; its pure parts (eye cameras, placement, bindings).
+# The tests share Monado's remote-driver port 4242: RESOURCE_LOCK keeps
+# them from running at the same time under ctest -j.
+file(GLOB THINVOL_XR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/xr/*.cpp)
+if(THINVOL_XR_TEST_SOURCES)
+  add_executable(thinvol_xr_tests ${THINVOL_XR_TEST_SOURCES})
+  target_include_directories(thinvol_xr_tests PRIVATE ${PROJECT_SOURCE_DIR}/xr_app/src)
+  target_link_libraries(thinvol_xr_tests PRIVATE thinvol_app thinvol_warnings GTest::gtest_main
+                                                 nlohmann_json::nlohmann_json)
+  target_compile_definitions(thinvol_xr_tests PRIVATE
+    THINVOL_BINARY="$<TARGET_FILE:thinvol>"
+    THINVOL_MONADO_MANIFEST="${PROJECT_SOURCE_DIR}/.deps/monado-v25.0.0/build/openxr_monado-dev.json")
+  add_dependencies(thinvol_xr_tests thinvol)
+  gtest_discover_tests(thinvol_xr_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES RESOURCE_LOCK monado_xr TIMEOUT 300)
+endif()

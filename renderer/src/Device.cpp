@@ -96,7 +96,15 @@ Result<std::unique_ptr<Device>> Device::create(const Instance& instance,
   auto devices = enumerate(instance.handle());
   auto infos = listPhysicalDevices(instance.handle());
   int chosen = -1;
-  if (options.deviceIndex >= 0) {
+  if (options.pickHook) {
+    VkPhysicalDevice wanted = options.pickHook(instance.handle());
+    for (std::size_t i = 0; i < devices.size(); ++i)
+      if (devices[i] == wanted) chosen = int(i);
+    if (chosen < 0 || !infos[chosen].usable)
+      return Error{ErrorCode::Unsupported, "vulkan",
+                   "the device the XR runtime renders on is not usable (needs Vulkan 1.2, a "
+                   "graphics queue and geometryShader)"};
+  } else if (options.deviceIndex >= 0) {
     if (options.deviceIndex >= int(infos.size()))
       return badInput("--device", "device " + std::to_string(options.deviceIndex) +
                                       " does not exist (" + std::to_string(infos.size()) +

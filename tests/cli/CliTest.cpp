@@ -228,7 +228,8 @@ namespace {
 TEST_F(Cli, DocsListEveryOption) {
   std::string doc = slurp(fs::path(THINVOL_SOURCE_DIR) / "docs" / "cli.md");
   ASSERT_FALSE(doc.empty());
-  for (const char* sub : {"render", "demo", "check", "apply", "flatten", "export", "bench"}) {
+  for (const char* sub :
+       {"render", "demo", "check", "apply", "flatten", "export", "bench", "xr"}) {
     RunResult h = run({sub, "--help"});
     std::size_t pos = 0;
     while ((pos = h.out.find("--", pos)) != std::string::npos) {

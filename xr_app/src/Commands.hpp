@@ -24,6 +24,8 @@ CommandRun addFlattenCommand(CLI::App& app, const GlobalOptions& g);
 CommandRun addExportCommand(CLI::App& app, const GlobalOptions& g);
 CommandRun addApplyCommand(CLI::App& app, const GlobalOptions& g);
 CommandRun addBenchCommand(CLI::App& app, const GlobalOptions& g);
+// thinvol xr (XrCommand.cpp); exits kExitNoXrRuntime (3) without a runtime.
+CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g);
 // `thinvol` with no subcommand: the main job on the built-in demo.
 Result<int> runMainJob(const GlobalOptions& g);
 

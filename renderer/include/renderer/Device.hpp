@@ -32,6 +32,10 @@ struct DeviceOptions {
   std::vector<const char*> extensions;  // extra (VK_KHR_swapchain for a window)
   // Creates the device instead of vkCreateDevice (XR_KHR_vulkan_enable2).
   std::function<VkResult(VkPhysicalDevice, const VkDeviceCreateInfo&, VkDevice*)> createHook;
+  // Names the physical device to use instead of the choice above: an OpenXR
+  // runtime renders on the device xrGetVulkanGraphicsDevice2KHR returns.
+  // Unsupported when the hook's device is not usable.
+  std::function<VkPhysicalDevice(VkInstance)> pickHook;
 };
 
 class Device {

@@ -1,0 +1,114 @@
+// The XR app's pure parts: eye cameras for asymmetric frusta, the panel
+// placement of spec §5, the bindings file.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "XrBindings.hpp"
+#include "XrEyeCamera.hpp"
+
+namespace thinvol::app {
+
+namespace {
+
+// Every eye pixel's ray through the crop of the symmetric camera equals the
+// ray of the asymmetric frustum the eye reports as rendered.
+TEST(XrEyeCamera, CropOfSymmetricCameraIsTheAsymmetricFrustum) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int iter = 0; iter < 200; ++iter) {
+    EyeFov fov{-0.9 + 0.4 * u(rng), 0.9 + 0.4 * u(rng), 0.8 + 0.3 * u(rng), -0.8 + 0.3 * u(rng)};
+    int W = 17 + int(40 * (u(rng) + 1)), H = 13 + int(40 * (u(rng) + 1));
+    EyePose pose;
+    pose.position = {0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng)};
+    pose.orientation = glm::normalize(glm::dquat(1.0, 0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng)));
+    const glm::dmat4 T_local_flat =
+        defaultPanelPose(glm::dvec3(-100, -50, 0), glm::dvec3(300, 150, 0));
+    const glm::dmat4 T_flat_local = glm::inverse(T_local_flat);
+    EyeRender er = eyeRender(pose, fov, T_flat_local, W, H);
+    ASSERT_GE(er.cropX, 0);
+    ASSERT_GE(er.cropY, 0);
+    ASSERT_LE(er.cropX + W, er.camera.width);
+    ASSERT_LE(er.cropY + H, er.camera.height);
+    const double tl = std::tan(er.fov.left), tr = std::tan(er.fov.right);
+    const double tu = std::tan(er.fov.up), td = std::tan(er.fov.down);
+    // Square pixels; the runtime's frustum covered up to half a pixel (the
+    // snap), and matched within a pixel along the axis that sets the pitch.
+    const double p = (tr - tl) / W;
+    EXPECT_NEAR((tu - td) / H, p, 1e-12);
+    const double eps = 0.5 * p + 1e-12;
+    EXPECT_LE(tl, std::tan(fov.left) + eps);
+    EXPECT_GE(tr, std::tan(fov.right) - eps);
+    EXPECT_GE(tu, std::tan(fov.up) - eps);
+    EXPECT_LE(td, std::tan(fov.down) + eps);
+    const double dx = (tr - tl) - (std::tan(fov.right) - std::tan(fov.left));
+    const double dy = (tu - td) - (std::tan(fov.up) - std::tan(fov.down));
+    EXPECT_LE(std::min(std::abs(dx), std::abs(dy)), 1e-9);
+    const glm::dmat3 R = glm::dmat3(T_flat_local) * glm::mat3_cast(pose.orientation);
+    for (int j : {0, H / 2, H - 1})
+      for (int i : {0, W / 3, W - 1}) {
+        glm::dvec3 dLocal(tl + (i + 0.5) * (tr - tl) / W, tu - (j + 0.5) * (tu - td) / H, -1.0);
+        glm::dvec3 want = glm::normalize(R * dLocal);
+        Ray ray = er.camera.pixelRay(er.cropX + i, er.cropY + j);
+        EXPECT_NEAR(glm::length(ray.direction - want), 0.0, 1e-9) << i << "," << j;
+        glm::dvec3 eyeFlat = glm::dvec3(T_flat_local * glm::dvec4(pose.position, 1.0));
+        EXPECT_NEAR(glm::length(ray.origin - eyeFlat), 0.0, 1e-9);
+      }
+  }
+}
+
+TEST(XrEyeCamera, PanelPlacementOfSpec5) {
+  // 600 mm wide: life-size, centred at (0, 0, -1.2) m, facing +z.
+  glm::dmat4 T = defaultPanelPose(glm::dvec3(100, 0, 0), glm::dvec3(700, 200, 0));
+  glm::dvec3 c = glm::dvec3(T * glm::dvec4(400, 100, 0, 1));
+  EXPECT_NEAR(glm::length(c - glm::dvec3(0, 0, -1.2)), 0.0, 1e-12);
+  EXPECT_NEAR(glm::length(glm::dvec3(T * glm::dvec4(401, 100, 0, 1)) - c), 0.001, 1e-12);
+  EXPECT_NEAR(glm::dvec3(T * glm::dvec4(0, 0, 1, 0)).z, 0.001, 1e-12);  // +z towards the user
+  // 5 m wide: scaled to 2.5 m.
+  T = defaultPanelPose(glm::dvec3(0, 0, 0), glm::dvec3(5000, 100, 0));
+  EXPECT_NEAR(glm::length(glm::dvec3(T * glm::dvec4(5000, 0, 0, 0))), 2.5, 1e-12);
+  // --panel-width 1.5
+  T = defaultPanelPose(glm::dvec3(0, 0, 0), glm::dvec3(600, 100, 0), 1.5);
+  EXPECT_NEAR(glm::length(glm::dvec3(T * glm::dvec4(600, 0, 0, 0))), 1.5, 1e-12);
+}
+
+TEST(XrBindings, ShippedFileParsesAndCoversTheProfiles) {
+  auto t = loadXrBindings(std::nullopt);
+  ASSERT_TRUE(t.ok()) << t.error().message();
+  for (const char* p :
+       {"khr/simple_controller", "valve/index_controller", "oculus/touch_controller",
+        "htc/vive_controller", "microsoft/motion_controller"}) {
+    auto it = t->find(std::string("/interaction_profiles/") + p);
+    ASSERT_NE(it, t->end()) << p;
+    EXPECT_FALSE(it->second.at("aim_pose").empty()) << p;
+    EXPECT_FALSE(it->second.at("trigger").empty()) << p;
+  }
+  EXPECT_EQ(t->at("/interaction_profiles/valve/index_controller").at("next_tool").at(0),
+            "/user/hand/right/input/a/click");
+}
+
+TEST(XrBindings, OverrideReplacesAndErrorsNameTheFile) {
+  namespace fs = std::filesystem;
+  fs::path f = fs::temp_directory_path() / ("thinvol-bindings-" + std::to_string(::getpid()));
+  std::ofstream(f) << "[profiles.\"/interaction_profiles/valve/index_controller\"]\n"
+                      "next_tool = [\"/user/hand/right/input/b/click\"]\nprevious_tool = []\n";
+  XrBindingTable t = defaultXrBindings();
+  ASSERT_TRUE(overlayXrBindings(f.string(), t).ok());
+  const auto& index = t.at("/interaction_profiles/valve/index_controller");
+  EXPECT_EQ(index.at("next_tool"), std::vector<std::string>{"/user/hand/right/input/b/click"});
+  EXPECT_TRUE(index.at("previous_tool").empty());
+  EXPECT_FALSE(index.at("trigger").empty());  // untouched
+  std::ofstream(f) << "[profiles.\"/interaction_profiles/valve/index_controller\"]\n"
+                      "teleport = [\"/user/hand/right/input/a/click\"]\n";
+  auto r = overlayXrBindings(f.string(), t);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message().find(f.string()), std::string::npos);
+  EXPECT_NE(r.error().message().find("teleport"), std::string::npos);
+  fs::remove(f);
+}
+
+}  // namespace
+
+}  // namespace thinvol::app

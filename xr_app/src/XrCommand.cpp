@@ -1,0 +1,298 @@
+// thinvol xr: the immersive session (spec §5). Loads the scene (or a
+// session), starts OpenXR with the renderer's Vulkan device made through the
+// runtime, places the panel, runs the frame loop, and saves the session on
+// every way out. Never reads standard input.
+#include <signal.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+
+#include "Commands.hpp"
+#include "SceneInputs.hpp"
+#include "SessionScene.hpp"
+#include "ViewOptions.hpp"
+#include "XrBindings.hpp"
+#include "XrCheck.hpp"
+#include "XrFrameLoop.hpp"
+#include "XrProgram.hpp"
+#include "interaction/SessionAutosave.hpp"
+
+namespace thinvol::app {
+
+namespace {
+
+struct XrOptions {
+  SceneInputOptions inputs;
+  ViewOptions view;
+  std::string session, capture, eyeSize;
+  std::optional<std::string> bindings;
+  int frames = 0;
+  double panelWidth = 0.0;
+};
+
+std::atomic<bool> gStop{false};
+extern "C" void onStopSignal(int) {
+  gStop = true;
+}
+
+// SIGINT / SIGTERM end the session cleanly (saved) while the loop runs.
+class StopSignals {
+ public:
+  StopSignals() {
+    struct sigaction sa {};
+    sa.sa_handler = &onStopSignal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &oldInt_);
+    sigaction(SIGTERM, &sa, &oldTerm_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &oldInt_, nullptr);
+    sigaction(SIGTERM, &oldTerm_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction oldInt_ {
+  }, oldTerm_{};
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+bool parseEyeSize(const std::string& s, int& w, int& h) {
+  const auto x = s.find('x');
+  if (x == std::string::npos) return false;
+  try {
+    std::size_t a = 0, b = 0;
+    w = std::stoi(s.substr(0, x), &a);
+    h = std::stoi(s.substr(x + 1), &b);
+    return a == x && b == s.size() - x - 1 && w > 0 && h > 0 && w <= 8192 && h <= 8192;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+bool anyDataOption(const CLI::App& cmd) {
+  for (const char* n : {"--demo", "--volume", "--curved", "--flat", "--flat-from-uv"})
+    if (cmd.count(n) > 0) return true;
+  return false;
+}
+
+}  // namespace
+
+CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
+  auto o = std::make_shared<XrOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "xr", "Immersive stereo session (OpenXR + Vulkan): paint the life-size panel");
+  addSceneInputOptions(*cmd, o->inputs);
+  cmd->add_option("--session", o->session,
+                  "Session folder: continued if it holds a session, else started from the data "
+                  "options; saved on every exit and autosaved while painting")
+      ->group("Data");
+  addViewOptions(*cmd, o->view);
+  // The headset is the camera, and the classical view is not in the room
+  // yet: those options of `render` do not apply.
+  for (const char* name : {"--camera", "--fit", "--size", "--eye", "--target", "--up", "--fov",
+                           "--ortho-height", "--backface", "--context", "--crop", "--no-surface"})
+    cmd->remove_option(cmd->get_option(name));
+  cmd->add_option("--frames", o->frames,
+                  "Exit after this many rendered frames (tests; 0: until the runtime ends)")
+      ->check(CLI::NonNegativeNumber)
+      ->group("XR");
+  cmd->add_option("--capture", o->capture,
+                  "Folder for left.png, right.png and views.json of the last frame")
+      ->group("XR");
+  cmd->add_option("--panel-width", o->panelWidth,
+                  "Panel width in metres (default: life-size up to 2.5 m, else 2.5 m)")
+      ->check(CLI::PositiveNumber)
+      ->group("XR");
+  cmd->add_option("--eye-size", o->eyeSize,
+                  "Eye image size WxH (default: the runtime's recommended size)")
+      ->group("XR");
+  cmd->add_option("--bindings", o->bindings,
+                  "Controller bindings TOML file over config/bindings.toml (docs/xr.md)")
+      ->group("XR");
+
+  return [o, cmd, &g]() -> Result<int> {
+    o->inputs.quiet = g.quiet;
+    int eyeW = 0, eyeH = 0;
+    if (!o->eyeSize.empty() && !parseEyeSize(o->eyeSize, eyeW, eyeH))
+      return badInput("--eye-size", "expected WxH (1..8192), got '" + o->eyeSize + "'");
+    auto bindings = loadXrBindings(o->bindings);
+    if (!bindings) return bindings.error();
+
+    // The session or the data.
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const bool continueSession =
+        !o->session.empty() && fs::exists(fs::path(o->session) / "session.json", ec);
+    interaction::SessionSettings settings;
+    LoadedScene scene;
+    std::optional<Shell> shell;
+    if (continueSession) {
+      if (anyDataOption(*cmd))
+        return badInput("--session",
+                        o->session + " holds a session: give either it or the data options");
+      auto opened = openSession(o->session, o->inputs);
+      if (!opened) return opened.error();
+      settings = opened->data.settings;
+      scene = std::move(opened->scene);
+      shell = std::move(opened->shell);
+      if (o->view.mode.empty()) o->view.mode = std::string(toString(settings.render.mode));
+      if (!o->view.tfMin && o->view.tfPreset.empty()) o->view.tfMin = settings.render.tfMin;
+      if (!o->view.tfMax && o->view.tfPreset.empty()) o->view.tfMax = settings.render.tfMax;
+      if (!o->view.iso) o->view.iso = settings.render.iso;
+      if (!o->view.step) o->view.step = settings.render.stepVoxels;
+    } else {
+      if (!anyDataOption(*cmd))
+        return badInput("xr", "give --demo NAME, --volume/--curved/--flat, or --session DIR");
+      auto inputs = sessionInputsFrom(o->inputs);
+      if (!inputs) return inputs.error();
+      auto loaded = loadScene(o->inputs);
+      if (!loaded) return loaded.error();
+      scene = std::move(*loaded);
+      settings.inputs = *inputs;
+    }
+    for (const auto& w : scene.warnings)
+      if (!g.quiet) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    auto view = resolveView(o->view, scene);
+    if (!view) return view.error();
+    if (!shell) {
+      shell = Shell::build(std::move(scene.mesh), view->front, view->back);
+      settings.front = view->front;
+      settings.back = view->back;
+    }
+    applyShellOptions(*shell, *view, g.quiet);
+    settings.render = view->params;
+    settings.context = view->context;
+
+    // OpenXR: no runtime is its own exit code (the main job falls back).
+    auto program = XrProgram::create(g.verbose);
+    if (!program) {
+      std::fprintf(stderr, "error: %s\n", program.error().message().c_str());
+      return kExitNoXrRuntime;
+    }
+    gpu::RendererOptions ro;
+    TV_TRY((*program)->addRendererHooks(ro));
+    auto renderer = gpu::Renderer::create(ro);
+    if (!renderer) return renderer.error();
+    TV_TRY((*renderer)->setVolume(scene.volume));
+    TV_TRY((*renderer)->setShell(*shell));
+    XrProgram& xrp = **program;
+    xrp.createSession(**renderer);
+    if (!g.quiet)
+      std::fprintf(stderr, "xr: %s, %s, Vulkan device %s\n", xrp.runtimeName().c_str(),
+                   xrp.systemName().c_str(), (*renderer)->deviceName().c_str());
+
+    auto configViews = xrp.viewConfigurationViews();
+    CHECK_MSG(configViews.size() == 2, "the stereo view configuration has no two views");
+    const int recW = int(configViews[0].recommendedImageRectWidth);
+    const int recH = int(configViews[0].recommendedImageRectHeight);
+    if (eyeW == 0) {
+      eyeW = recW;
+      eyeH = recH;
+    }
+    eyeW = std::min(eyeW, int(configViews[0].maxImageRectWidth));
+    eyeH = std::min(eyeH, int(configViews[0].maxImageRectHeight));
+
+    glm::dvec3 lo, hi;
+    shell->flatBounds(lo, hi);
+    const glm::dmat4 T_local_flat = defaultPanelPose(lo, hi, o->panelWidth);
+    interaction::BrushIndex index(shell->mesh.flat);
+    std::mutex shellMutex;
+    auto swapchains = std::make_unique<XrSwapchains>(xrp, 2, eyeW, eyeH);
+    auto input = std::make_unique<XrInput>(xrp, *bindings, g.quiet);
+    auto inter = std::make_unique<XrInteraction>(*shell, index, settings.tool, T_local_flat);
+
+    auto save = [&, dir = o->session]() -> Result<void> {
+      interaction::SessionSettings s;
+      std::vector<glm::dvec3> curved;
+      std::vector<double> front, back;
+      {
+        std::lock_guard<std::mutex> lock(shellMutex);
+        s = settings;
+        s.tool = inter->tool();
+        curved = shell->mesh.curved;
+        front = shell->front;
+        back = shell->back;
+      }
+      return interaction::saveSession(dir, s, curved, shell->mesh.faces, front, back);
+    };
+    std::unique_ptr<interaction::SessionAutosave> autosave;
+    if (!o->session.empty()) autosave = std::make_unique<interaction::SessionAutosave>(save);
+
+    XrFrameLoop loop(xrp, **renderer, *swapchains, *input, *inter, *shell, view->params, shellMutex,
+                     [&] {
+                       if (autosave) autosave->markDirty();
+                     });
+    XrLoopOptions lo2;
+    lo2.frames = o->frames;
+    lo2.capture = o->capture;
+    lo2.verbose = g.verbose;
+    lo2.quiet = g.quiet;
+    lo2.stop = &gStop;
+    StopSignals signals;
+
+    // Every way out saves: a normal end, a lost session or instance, and an
+    // internal error (rethrown after the save).
+    Result<XrLoopStats> stats = XrLoopStats{};
+    bool lost = false;
+    auto finish = [&] {
+      {
+        std::lock_guard<std::mutex> lock(shellMutex);
+        inter->finishStroke();
+      }
+      if (autosave) {
+        autosave->markDirty();  // the exit save (spec §4), also without edits
+        return autosave->flush();
+      }
+      return Result<void>{};
+    };
+    try {
+      stats = loop.run(lo2);
+      lost = xrp.lost();
+    } catch (const XrLost& e) {
+      lost = true;
+      if (!g.quiet) std::fprintf(stderr, "xr: %s\n", e.what());
+    } catch (...) {
+      (void)finish();
+      throw;
+    }
+    auto saved = finish();
+    const std::vector<std::string> profiles = input->suggestedProfiles();
+    input.reset();
+    swapchains.reset();
+    xrp.destroySession();
+
+    if (!saved) return saved.error();
+    if (!stats) return stats.error();
+    if (lost && !g.quiet)
+      std::fprintf(stderr, "xr: the runtime ended the session (loss pending)%s\n",
+                   o->session.empty() ? "" : "; session saved");
+    if (!g.quiet) {
+      std::fprintf(stderr,
+                   "xr: %d frames (%d rendered), eye %dx%d (recommended %dx%d), median frame "
+                   "%.1f ms, median eyes render+upload %.1f ms, %zu strokes\n",
+                   stats->total, stats->rendered, eyeW, eyeH, recW, recH, median(stats->frameMs),
+                   median(stats->renderMs), inter->strokes());
+      std::string list;
+      for (const auto& p : profiles) list += (list.empty() ? "" : ", ") + p;
+      if (g.verbose) std::fprintf(stderr, "xr: bindings suggested for %s\n", list.c_str());
+    }
+    if ((*renderer)->instance().validationEnabled())
+      std::fprintf(stderr, "validation: vulkan %u warnings, %u errors; openxr %u messages\n",
+                   (*renderer)->instance().warningCount(), (*renderer)->instance().errorCount(),
+                   xrp.validationMessages());
+    return 0;
+  };
+}
+
+}  // namespace thinvol::app

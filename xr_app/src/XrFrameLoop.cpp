@@ -1,0 +1,258 @@
+#include "XrFrameLoop.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "XrCheck.hpp"
+#include "scene/AtomicFile.hpp"
+
+namespace thinvol::app {
+
+namespace {
+
+using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+EyePose toPose(const XrPosef& p) {
+  return {{p.position.x, p.position.y, p.position.z},
+          glm::dquat(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z)};
+}
+
+json poseJson(const EyePose& p) {
+  return {
+      {"position", {p.position.x, p.position.y, p.position.z}},
+      {"orientation_xyzw", {p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w}}};
+}
+
+json fovJson(const EyeFov& f) {
+  return {{"left", f.left}, {"right", f.right}, {"up", f.up}, {"down", f.down}};
+}
+
+json vec3(const glm::dvec3& v) {
+  return {v.x, v.y, v.z};
+}
+
+}  // namespace
+
+XrFrameLoop::XrFrameLoop(XrProgram& program, gpu::Renderer& renderer, XrSwapchains& swapchains,
+                         XrInput& input, XrInteraction& interaction, const Shell& shell,
+                         const RenderParams& params, std::mutex& shellMutex,
+                         std::function<void()> onEdit)
+    : program_(program),
+      renderer_(renderer),
+      swapchains_(swapchains),
+      input_(input),
+      interaction_(interaction),
+      shell_(shell),
+      params_(params),
+      shellMutex_(shellMutex),
+      onEdit_(std::move(onEdit)),
+      upload_(renderer.device()) {}
+
+Result<XrLoopStats> XrFrameLoop::run(const XrLoopOptions& o) {
+  XrLoopStats stats;
+  XrTime lastTime = 0;
+  Clock::time_point lastWait{};
+  bool exitAsked = false;
+  XrFrameState lastRendered{XR_TYPE_FRAME_STATE};
+  XrInputState lastInput;
+  const bool captureEvery = !o.capture.empty() && o.frames <= 0;
+  for (;;) {
+    program_.pollEvents();
+    if (program_.exitRequested()) break;
+    if (o.stop && *o.stop && !exitAsked) {
+      program_.requestExit();
+      exitAsked = true;
+      continue;
+    }
+    if (!program_.running()) {
+      // IDLE (before READY or after STOPPING): nothing to submit.
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      continue;
+    }
+    XrFrameWaitInfo wait{XR_TYPE_FRAME_WAIT_INFO};
+    XrFrameState fs{XR_TYPE_FRAME_STATE};
+    CHECK_XR(xrWaitFrame(program_.session(), &wait, &fs));
+    const auto now = Clock::now();
+    if (lastWait != Clock::time_point{})
+      stats.frameMs.push_back(std::chrono::duration<double, std::milli>(now - lastWait).count());
+    lastWait = now;
+    XrFrameBeginInfo begin{XR_TYPE_FRAME_BEGIN_INFO};
+    CHECK_XR(xrBeginFrame(program_.session(), &begin));
+
+    const bool focused = program_.state() == XR_SESSION_STATE_FOCUSED;
+    XrInputState in = input_.sync(fs.predictedDisplayTime, focused);
+    const double dt = lastTime ? double(fs.predictedDisplayTime - lastTime) * 1e-9 : 0.0;
+    lastTime = fs.predictedDisplayTime;
+    {
+      std::lock_guard<std::mutex> lock(shellMutex_);
+      const auto toolBefore = interaction_.tool();
+      XrInteraction::Update u = interaction_.update(in, dt);
+      if (interaction_.tool().tool != toolBefore.tool ||
+          interaction_.tool().sign != toolBefore.sign)
+        ++stats.toolChanges;
+      if (u.edited()) {
+        TV_TRY(renderer_.updateShellVertices(shell_, u.first, u.count));
+        if (u.movedVertices)
+          TV_TRY(renderer_.updateShellFaces(shell_, 0, std::uint32_t(shell_.mesh.faces.size())));
+        if (onEdit_) onEdit_();
+      }
+    }
+
+    // The last frame --frames asks for is the one --capture keeps.
+    const bool last = o.frames > 0 && stats.rendered + 1 >= o.frames;
+    if (fs.shouldRender) {
+      TV_TRY(renderFrame(fs, in, captureEvery || (last && !o.capture.empty()), o, stats));
+      ++stats.rendered;
+      lastRendered = fs;
+      lastInput = in;
+    } else {
+      // Spec §3: no GPU work for a frame the runtime will not show.
+      XrFrameEndInfo end{XR_TYPE_FRAME_END_INFO};
+      end.displayTime = fs.predictedDisplayTime;
+      end.environmentBlendMode = program_.blendMode();
+      CHECK_XR(xrEndFrame(program_.session(), &end));
+    }
+    ++stats.total;
+    if (o.frames > 0 && stats.rendered >= o.frames && !exitAsked) {
+      program_.requestExit();
+      exitAsked = true;
+    }
+    if (o.frames > 0 && stats.total > o.frames + 600 && stats.rendered == 0)
+      return Error{ErrorCode::Internal, "xr",
+                   "the runtime did not ask for a single rendered frame in 600 frames"};
+  }
+  if (!o.capture.empty() && !captured_.empty())
+    TV_TRY(writeCapture(o.capture, lastRendered, lastInput, stats));
+  return stats;
+}
+
+Result<void> XrFrameLoop::renderFrame(const XrFrameState& fs, const XrInputState& in, bool capture,
+                                      const XrLoopOptions&, XrLoopStats& stats) {
+  const auto t0 = Clock::now();
+  XrViewLocateInfo li{XR_TYPE_VIEW_LOCATE_INFO};
+  li.viewConfigurationType = XrProgram::kViewConfig;
+  li.displayTime = fs.predictedDisplayTime;
+  li.space = program_.localSpace();
+  XrViewState vs{XR_TYPE_VIEW_STATE};
+  std::uint32_t n = swapchains_.eyes();
+  std::vector<XrView> views(n, {XR_TYPE_VIEW});
+  CHECK_XR(xrLocateViews(program_.session(), &li, &vs, n, &n, views.data()));
+  const XrViewStateFlags need =
+      XR_VIEW_STATE_POSITION_VALID_BIT | XR_VIEW_STATE_ORIENTATION_VALID_BIT;
+
+  std::vector<XrCompositionLayerProjectionView> projViews(n);
+  std::vector<XrCompositionLayerBaseHeader*> layers;
+  XrCompositionLayerProjection layer{XR_TYPE_COMPOSITION_LAYER_PROJECTION};
+  if ((vs.viewStateFlags & need) == need) {
+    const glm::dmat4 T_flat_local = glm::inverse(interaction_.T_local_flat());
+    std::vector<EyeRender> eyes;
+    std::vector<ImageRGBA> captured;
+    for (std::uint32_t e = 0; e < n; ++e) {
+      const XrFovf& f = views[e].fov;
+      EyeRender er =
+          eyeRender(toPose(views[e].pose), {f.angleLeft, f.angleRight, f.angleUp, f.angleDown},
+                    T_flat_local, swapchains_.width(), swapchains_.height());
+      auto image = renderer_.renderThin(er.camera, params_);
+      if (!image) return image.error();
+      VkImage target = swapchains_.acquire(e);
+      auto shot = upload_.upload(*image, er, target, swapchains_.format(), capture);
+      swapchains_.release(e);
+      if (shot) captured.push_back(std::move(*shot));
+      auto& pv = projViews[e];
+      pv = {XR_TYPE_COMPOSITION_LAYER_PROJECTION_VIEW};
+      pv.pose = views[e].pose;
+      pv.fov = {float(er.fov.left), float(er.fov.right), float(er.fov.up), float(er.fov.down)};
+      pv.subImage.swapchain = swapchains_.handle(e);
+      pv.subImage.imageRect = {{0, 0}, {swapchains_.width(), swapchains_.height()}};
+      eyes.push_back(er);
+    }
+    layer.space = program_.localSpace();
+    layer.viewCount = n;
+    layer.views = projViews.data();
+    layers.push_back(reinterpret_cast<XrCompositionLayerBaseHeader*>(&layer));
+    if (capture) {
+      views_ = views;
+      eyes_ = std::move(eyes);
+      captured_ = std::move(captured);
+    }
+  }
+  if (extraLayers_) extraLayers_(fs.predictedDisplayTime, in, layers);
+  XrFrameEndInfo end{XR_TYPE_FRAME_END_INFO};
+  end.displayTime = fs.predictedDisplayTime;
+  end.environmentBlendMode = program_.blendMode();
+  end.layerCount = std::uint32_t(layers.size());
+  end.layers = layers.data();
+  CHECK_XR(xrEndFrame(program_.session(), &end));
+  stats.renderMs.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  return {};
+}
+
+Result<void> XrFrameLoop::writeCapture(const std::string& dir, const XrFrameState& fs,
+                                       const XrInputState& in, const XrLoopStats& stats) const {
+  namespace fs_ = std::filesystem;
+  std::error_code ec;
+  fs_::create_directories(dir, ec);
+  if (ec) return ioError(dir, "cannot create the capture folder: " + ec.message());
+  const char* names[2] = {"left", "right"};
+  json views = json::array();
+  for (std::size_t e = 0; e < captured_.size() && e < 2; ++e) {
+    TV_TRY(writePng(fs_::path(dir) / (std::string(names[e]) + ".png"), captured_[e]));
+    const XrFovf& f = views_[e].fov;
+    const EyeRender& er = eyes_[e];
+    views.push_back({{"eye", names[e]},
+                     {"pose", poseJson(toPose(views_[e].pose))},
+                     {"fov_runtime", fovJson({f.angleLeft, f.angleRight, f.angleUp, f.angleDown})},
+                     {"fov_rendered", fovJson(er.fov)},
+                     {"camera",
+                      {{"eye", vec3(er.camera.eye)},
+                       {"target", vec3(er.camera.target)},
+                       {"up", vec3(er.camera.up)},
+                       {"fov_y_deg", er.camera.fovYDegrees},
+                       {"width", er.camera.width},
+                       {"height", er.camera.height},
+                       {"crop", {er.cropX, er.cropY, er.width, er.height}}}}});
+  }
+  const glm::dmat4& T = interaction_.T_local_flat();
+  json m = json::array();
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) m.push_back(T[c][r]);
+  json initial = json::array();
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) initial.push_back(interaction_.initialT_local_flat()[c][r]);
+  glm::dvec3 lo, hi;
+  shell_.flatBounds(lo, hi);
+  const glm::dvec3 centre = glm::dvec3(T * glm::dvec4(0.5 * (lo + hi), 1.0));
+  const auto& tool = interaction_.tool();
+  json hand = json::object();
+  if (in.rightAim.valid) hand["right_aim"] = poseJson(in.rightAim.pose);
+  if (in.rightGrip.valid) hand["right_grip"] = poseJson(in.rightGrip.pose);
+  if (in.leftGrip.valid) hand["left_grip"] = poseJson(in.leftGrip.pose);
+  json doc = {{"frames_rendered", stats.rendered},
+              {"predicted_display_time_ns", fs.predictedDisplayTime},
+              {"swapchain_format", int(swapchains_.format())},
+              {"swapchain_srgb", eyeFormatIsSrgb(swapchains_.format())},
+              {"views", views},
+              {"panel",
+               {{"T_local_flat_column_major", m},
+                {"initial_T_local_flat_column_major", initial},
+                {"centre_local", vec3(centre)},
+                {"scale_m_per_mm", glm::length(glm::dvec3(T[0]))},
+                {"grabbing", interaction_.grabbing()}}},
+              {"tool",
+               {{"tool", std::string(interaction::toString(tool.tool))},
+                {"sign", tool.sign},
+                {"strength", tool.strength},
+                {"angle_deg", tool.shape.angleDegrees},
+                {"changes", stats.toolChanges}}},
+              {"strokes", interaction_.strokes()},
+              {"hands", hand}};
+  const std::string text = doc.dump(2) + "\n";
+  return writeBytesAtomically(fs_::path(dir) / "views.json", text.data(), text.size());
+}
+
+}  // namespace thinvol::app

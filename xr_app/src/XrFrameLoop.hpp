@@ -1,0 +1,79 @@
+// The frame loop of `thinvol xr`: events, input, interaction, and per frame
+// xrWaitFrame → xrBeginFrame → (when shouldRender) locate the views, render
+// each eye in M_flat's frame, upload it into the eye's swapchain image →
+// xrEndFrame with one projection layer (and the layers of `extraLayers`).
+// --capture writes the eyes and views.json (the poses, fields of view,
+// cameras and the panel placement a test needs to reproduce the frame).
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "XrEyeUpload.hpp"
+#include "XrInput.hpp"
+#include "XrInteraction.hpp"
+#include "XrProgram.hpp"
+#include "XrSwapchains.hpp"
+#include "renderer/Renderer.hpp"
+
+namespace thinvol::app {
+
+struct XrLoopOptions {
+  int frames = 0;       // > 0: request exit after this many rendered frames
+  std::string capture;  // folder for left.png, right.png, views.json ("" none)
+  bool verbose = false, quiet = false;
+  // Set from a signal handler (SIGINT, SIGTERM): end the session as the
+  // runtime would, so the session is saved.
+  const std::atomic<bool>* stop = nullptr;
+};
+
+struct XrLoopStats {
+  int rendered = 0, total = 0;   // frames with shouldRender, all frames
+  std::vector<double> frameMs;   // wall time between xrWaitFrame returns
+  std::vector<double> renderMs;  // both eyes: render + upload
+  int toolChanges = 0;
+};
+
+class XrFrameLoop {
+ public:
+  // The tablet's hook: called each rendered frame after the projection
+  // layer is built; append composition layers (e.g. an XrCompositionLayerQuad
+  // at the left grip pose with its own swapchain) that live until xrEndFrame.
+  using ExtraLayers =
+      std::function<void(XrTime, const XrInputState&, std::vector<XrCompositionLayerBaseHeader*>&)>;
+
+  XrFrameLoop(XrProgram& program, gpu::Renderer& renderer, XrSwapchains& swapchains, XrInput& input,
+              XrInteraction& interaction, const Shell& shell, const RenderParams& params,
+              std::mutex& shellMutex, std::function<void()> onEdit);
+
+  void setExtraLayers(ExtraLayers f) { extraLayers_ = std::move(f); }
+  // Runs until the session exits or is lost; the stats so far.
+  Result<XrLoopStats> run(const XrLoopOptions& options);
+
+ private:
+  Result<void> renderFrame(const XrFrameState& fs, const XrInputState& in, bool capture,
+                           const XrLoopOptions& o, XrLoopStats& stats);
+  Result<void> writeCapture(const std::string& dir, const XrFrameState& fs, const XrInputState& in,
+                            const XrLoopStats& stats) const;
+
+  XrProgram& program_;
+  gpu::Renderer& renderer_;
+  XrSwapchains& swapchains_;
+  XrInput& input_;
+  XrInteraction& interaction_;
+  const Shell& shell_;
+  RenderParams params_;
+  std::mutex& shellMutex_;
+  std::function<void()> onEdit_;
+  ExtraLayers extraLayers_;
+  XrEyeUpload upload_;
+  // The last rendered frame, for --capture.
+  std::vector<XrView> views_;
+  std::vector<EyeRender> eyes_;
+  std::vector<ImageRGBA> captured_;
+};
+
+}  // namespace thinvol::app
