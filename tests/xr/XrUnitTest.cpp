@@ -7,7 +7,9 @@
 #include <random>
 
 #include "XrBindings.hpp"
+#include "XrBrushFeedback.hpp"
 #include "XrEyeCamera.hpp"
+#include "scene/Phantoms.hpp"
 
 namespace thinvol::app {
 
@@ -107,6 +109,54 @@ TEST(XrBindings, OverrideReplacesAndErrorsNameTheFile) {
   EXPECT_NE(r.error().message().find(f.string()), std::string::npos);
   EXPECT_NE(r.error().message().find("teleport"), std::string::npos);
   fs::remove(f);
+}
+
+// The brush feedback: a rim fading inwards, a blue portion for a decreasing
+// tool proportional to the strength, nothing inside, erased when the pointer
+// leaves; the returned range covers every vertex it changed.
+TEST(XrBrushFeedback, RimWithStrengthPortionAndErase) {
+  auto phantom = makePhantom("scroll");
+  ASSERT_TRUE(phantom.ok());
+  Shell shell = Shell::build(phantom->mesh, 1.0, 1.0);
+  interaction::BrushIndex index(shell.mesh.flat);
+  glm::dvec3 lo, hi;
+  shell.flatBounds(lo, hi);
+  const glm::dvec3 c = 0.5 * (lo + hi);
+  interaction::PointerRay ray{c + glm::dvec3(0, 0, 800), glm::dvec3(0, 0, -1)};
+  interaction::ToolSettings tool;
+  tool.sign = -1;
+  tool.strength = 10.0;  // with pressure 0.5: half the rim coloured
+  XrBrushFeedback fb(shell);
+  const auto range = fb.update(index, ray, tool, 0.5);
+  ASSERT_GT(range.count, 0u);
+  int rim = 0, blue = 0, inner = 0;
+  for (std::uint32_t v = 0; v < shell.vertexCount(); ++v) {
+    const double w = interaction::brushWeight(ray, tool.shape, shell.mesh.flat[v]);
+    const glm::vec4& o = shell.overlay[v];
+    if (o.a > 0.0f) {
+      EXPECT_TRUE(v >= range.first && v < range.first + range.count) << v;
+      EXPECT_GT(w, 0.0) << v;
+    }
+    if (w <= 0.0) continue;
+    const double u = std::sqrt(-std::log(w) / 2.0);
+    if (u < 0.5) {
+      ++inner;
+      EXPECT_EQ(o.a, 0.0f) << v;  // the inside stays clear
+    } else if (u > 0.8) {
+      ++rim;
+      EXPECT_GT(o.a, 0.3f) << v;
+      const bool white = o.r == o.g && o.g == o.b, isBlue = o.r == 0.0f && o.g == 0.0f;
+      EXPECT_TRUE(white || isBlue) << v;  // white rim or the blue portion, never red
+      if (o.b > 0.0f && o.r == 0.0f) ++blue;
+    }
+  }
+  ASSERT_GT(rim, 20);
+  EXPECT_GT(inner, 0);
+  EXPECT_NEAR(double(blue) / rim, 0.5, 0.15);
+  // No pointer: every vertex back to the (empty) base overlay.
+  const auto erased = fb.update(index, std::nullopt, tool, 0.0);
+  EXPECT_EQ(erased.first, range.first);
+  for (const auto& o : shell.overlay) EXPECT_EQ(o, glm::vec4(0.0f));
 }
 
 }  // namespace

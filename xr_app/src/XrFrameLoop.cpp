@@ -1,6 +1,8 @@
 #include "XrFrameLoop.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <thread>
@@ -39,7 +41,7 @@ json vec3(const glm::dvec3& v) {
 }  // namespace
 
 XrFrameLoop::XrFrameLoop(XrProgram& program, gpu::Renderer& renderer, XrSwapchains& swapchains,
-                         XrInput& input, XrInteraction& interaction, const Shell& shell,
+                         XrInput& input, XrInteraction& interaction, Shell& shell,
                          const RenderParams& params, std::mutex& shellMutex,
                          std::function<void()> onEdit)
     : program_(program),
@@ -48,6 +50,7 @@ XrFrameLoop::XrFrameLoop(XrProgram& program, gpu::Renderer& renderer, XrSwapchai
       input_(input),
       interaction_(interaction),
       shell_(shell),
+      feedback_(shell),
       params_(params),
       shellMutex_(shellMutex),
       onEdit_(std::move(onEdit)),
@@ -95,12 +98,19 @@ Result<XrLoopStats> XrFrameLoop::run(const XrLoopOptions& o) {
       if (interaction_.tool().tool != toolBefore.tool ||
           interaction_.tool().sign != toolBefore.sign)
         ++stats.toolChanges;
-      if (u.edited()) {
-        TV_TRY(renderer_.updateShellVertices(shell_, u.first, u.count));
-        if (u.movedVertices)
-          TV_TRY(renderer_.updateShellFaces(shell_, 0, std::uint32_t(shell_.mesh.faces.size())));
-        if (onEdit_) onEdit_();
-      }
+      XrBrushFeedback::Range fb = feedback_.update(interaction_.index(), interaction_.pointer(),
+                                                   interaction_.tool(), in.trigger);
+      // One upload of the union of what the edit and the feedback touched.
+      std::uint32_t first = UINT32_MAX, end = 0;
+      for (auto [f, c] : {std::pair{u.first, u.count}, std::pair{fb.first, fb.count}})
+        if (c > 0) {
+          first = std::min(first, f);
+          end = std::max(end, f + c);
+        }
+      if (end > first) TV_TRY(renderer_.updateShellVertices(shell_, first, end - first));
+      if (u.movedVertices)
+        TV_TRY(renderer_.updateShellFaces(shell_, 0, std::uint32_t(shell_.mesh.faces.size())));
+      if (u.edited() && onEdit_) onEdit_();
     }
 
     // The last frame --frames asks for is the one --capture keeps.

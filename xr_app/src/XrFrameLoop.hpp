@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "XrBrushFeedback.hpp"
 #include "XrEyeUpload.hpp"
 #include "XrInput.hpp"
 #include "XrInteraction.hpp"
@@ -46,7 +47,7 @@ class XrFrameLoop {
       std::function<void(XrTime, const XrInputState&, std::vector<XrCompositionLayerBaseHeader*>&)>;
 
   XrFrameLoop(XrProgram& program, gpu::Renderer& renderer, XrSwapchains& swapchains, XrInput& input,
-              XrInteraction& interaction, const Shell& shell, const RenderParams& params,
+              XrInteraction& interaction, Shell& shell, const RenderParams& params,
               std::mutex& shellMutex, std::function<void()> onEdit);
 
   void setExtraLayers(ExtraLayers f) { extraLayers_ = std::move(f); }
@@ -64,7 +65,8 @@ class XrFrameLoop {
   XrSwapchains& swapchains_;
   XrInput& input_;
   XrInteraction& interaction_;
-  const Shell& shell_;
+  Shell& shell_;
+  XrBrushFeedback feedback_;
   RenderParams params_;
   std::mutex& shellMutex_;
   std::function<void()> onEdit_;

@@ -48,6 +48,7 @@ class XrInteraction {
   // The brush pointer in M_flat's frame while the aim pose is valid.
   std::optional<interaction::PointerRay> pointer() const { return pointer_; }
   interaction::UndoStack& undo() { return undo_; }
+  const interaction::BrushIndex& index() const { return index_; }
   std::size_t strokes() const { return strokes_; }
 
  private:
