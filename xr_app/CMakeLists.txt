@@ -5,13 +5,16 @@
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
 
+# The OpenXR loader and headers (Debian: libopenxr-dev, 1.0.20).
+pkg_check_modules(OPENXR REQUIRED IMPORTED_TARGET openxr)
 file(GLOB THINVOL_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(thinvol_app STATIC ${THINVOL_APP_SOURCES})
 target_include_directories(thinvol_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(thinvol_app PUBLIC thinvol_scene thinvol_interaction thinvol_renderer CLI11::CLI11
                                   PRIVATE thinvol_warnings nlohmann_json::nlohmann_json
-                                          PkgConfig::TOMLPP PkgConfig::IMGUI PkgConfig::GLFW)
+                                          PkgConfig::TOMLPP PkgConfig::IMGUI PkgConfig::GLFW
+                                          PkgConfig::OPENXR)
 # The shipped settings are read from the source tree's config/ folder.
 target_compile_definitions(thinvol_app PRIVATE THINVOL_VERSION="${PROJECT_VERSION}"
                                                THINVOL_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
@@ -19,6 +22,8 @@ target_compile_definitions(thinvol_app PRIVATE THINVOL_VERSION="${PROJECT_VERSIO
 add_executable(thinvol main.cpp)
 target_link_libraries(thinvol PRIVATE thinvol_app thinvol_warnings)
 set_target_properties(thinvol PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-# The Vulkan idiom `VkFooCreateInfo info{VK_STRUCTURE_TYPE_FOO_CREATE_INFO};`
-# (the window's swapchain code) zero-initialises every other member on purpose.
+# The Vulkan and OpenXR idiom `VkFooCreateInfo info{VK_STRUCTURE_TYPE_FOO_CREATE_INFO};`
+# / `XrFoo x{XR_TYPE_FOO};` (the window's swapchain code, the XR app)
+# zero-initialises every other member on purpose; GCC's -Wextra calls that a
+# missing initializer.
 target_compile_options(thinvol_app PRIVATE -Wno-missing-field-initializers)

@@ -39,6 +39,7 @@ int runCli(int argc, char** argv) {
   add(addApplyCommand(app, g));
   add(addBenchCommand(app, g));
   add(addDesktopCommand(app, g));
+  add(addXrCommand(app, g));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -28,6 +28,13 @@ CommandRun addDesktopCommand(CLI::App& app, const GlobalOptions& g);
 // `thinvol` with no subcommand: the main job on the built-in demo — XR if a
 // runtime answers, else the desktop window if a display exists, else
 // renderDemoHeadless (DesktopCommand.cpp).
+// thinvol xr (XrCommand.cpp); exits kExitNoXrRuntime (3) without a runtime.
+CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g);
+// For the main job (XrCommand.cpp): whether an OpenXR runtime with an HMD
+// answers, and `thinvol xr --demo scroll`.
+bool xrRuntimeAnswers(bool verbose);
+Result<int> runXrDemo(const GlobalOptions& g);
+// `thinvol` with no subcommand: the main job on the built-in demo.
 Result<int> runMainJob(const GlobalOptions& g);
 // The headless render of the demo scroll to thinvol-demo.png (RenderCommand.cpp).
 Result<int> renderDemoHeadless(const GlobalOptions& g);

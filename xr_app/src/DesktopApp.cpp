@@ -12,11 +12,6 @@ namespace thinvol::app {
 
 namespace {
 
-volatile std::sig_atomic_t gStop = 0;
-extern "C" void onStopSignal(int) {
-  gStop = 1;
-}
-
 int modeIndex(RenderMode m) {
   return int(m);  // dvr, iso, iso-distance, mip: the panel's order
 }
@@ -46,8 +41,7 @@ Result<std::unique_ptr<DesktopApp>> DesktopApp::create(DesktopScene scene,
 
 Result<void> DesktopApp::init() {
   // From before the window shows: SIGINT/SIGTERM end the loop, which saves.
-  std::signal(SIGINT, onStopSignal);
-  std::signal(SIGTERM, onStopSignal);
+  signals_ = std::make_unique<StopSignals>();
   const Camera& start = data_.settings.context ? data_.context.camera : data_.thin.camera;
   panelWidth_ = options_.noPanel ? 0 : options_.panelWidth;
   auto window = DesktopWindow::open(start.width + panelWidth_, start.height, "thinvol");
@@ -244,7 +238,7 @@ Result<int> DesktopApp::run() {
 Result<int> DesktopApp::runLoop() {
   bool ready = false, haveShot = false;
   Result<void> failure;
-  while (!quit_ && !gStop && !window_->shouldClose()) {
+  while (!quit_ && !stopRequested() && !window_->shouldClose()) {
     // Idle (nothing dragged, nothing to re-render): wait for input instead
     // of spinning; scripted runs (--frames) never wait.
     bool idle = drag_ == Drag::None && !dirty_ && options_.frames == 0;

@@ -21,6 +21,7 @@
 #include "DesktopWindow.hpp"
 #include "Panel.hpp"
 #include "SceneInputs.hpp"
+#include "StopSignals.hpp"
 #include "ViewOptions.hpp"
 #include "interaction/Brush.hpp"
 #include "interaction/Selection.hpp"
@@ -97,6 +98,7 @@ class DesktopApp {
   GlobalOptions g_;
   // Destroyed bottom-up: the ImGui backend, swapchain and surface before the
   // renderer's device and instance.
+  std::unique_ptr<StopSignals> signals_;  // first: the handlers outlive the window
   std::unique_ptr<DesktopWindow> window_;
   std::unique_ptr<gpu::Renderer> renderer_;
   VkSurfaceKHR surface_ = VK_NULL_HANDLE;

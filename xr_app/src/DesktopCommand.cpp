@@ -188,8 +188,13 @@ CommandRun addDesktopCommand(CLI::App& app, const GlobalOptions& g) {
 }
 
 Result<int> runMainJob(const GlobalOptions& g) {
-  // 1. XR when an OpenXR runtime answers: the XR app's probe and session go
-  //    here (issue 5 item 1), before the window.
+  // 1. XR when an OpenXR runtime with an HMD answers.
+  if (xrRuntimeAnswers(g.verbose)) {
+    if (!g.quiet)
+      std::fprintf(stderr, "thinvol: an OpenXR runtime answers; starting the XR session on the "
+                           "built-in scroll demo\n");
+    return runXrDemo(g);
+  }
   // 2. The desktop window when a display exists.
   if (DesktopWindow::checkDisplay().ok()) {
     if (!g.quiet)

@@ -36,6 +36,10 @@ struct DeviceOptions {
   // present to the window's surface). A device without such a family is not
   // usable. Empty: any graphics family.
   std::function<bool(VkPhysicalDevice, std::uint32_t family)> queueFamilyFilter;
+  // Names the physical device to use instead of the choice above: an OpenXR
+  // runtime renders on the device xrGetVulkanGraphicsDevice2KHR returns.
+  // Unsupported when the hook's device is not usable.
+  std::function<VkPhysicalDevice(VkInstance)> pickHook;
 };
 
 class Device {
