@@ -172,9 +172,8 @@ Result<void> DesktopApp::renderView() {
 
 Result<bool> DesktopApp::frame(bool readBack) {
   auto t0 = std::chrono::steady_clock::now();
-  static auto last = t0;
-  double dt = std::chrono::duration<double>(t0 - last).count();
-  last = t0;
+  double dt = lastFrame_ ? std::chrono::duration<double>(t0 - *lastFrame_).count() : 0.0;
+  lastFrame_ = t0;
   int fw = 0, fh = 0;
   window_->framebufferSize(fw, fh);
   if (fw <= 0 || fh <= 0) return false;  // minimised: no rendering

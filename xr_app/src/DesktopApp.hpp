@@ -112,6 +112,7 @@ class DesktopApp {
   bool dirty_ = true;
   std::size_t renders_ = 0, frames_ = 0;
   double gpuMs_ = -1.0, frameMs_ = 0.0;
+  std::optional<std::chrono::steady_clock::time_point> lastFrame_;  // paint time steps
 
   // Edits.
   std::unique_ptr<interaction::BrushIndex> index_;
