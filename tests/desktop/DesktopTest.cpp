@@ -41,13 +41,17 @@ TEST_F(DesktopTest, ScreenshotEqualsTheHeadlessRenderOfTheSameCamera) {
 
 TEST_F(DesktopTest, IdleFramesReuseTheLastRender) {
   fs::path dump = dir / "state.json";
-  RunResult r = run({"desktop", "--demo", "scroll", "--size", "160x100", "--frames", "100",
-                     "--dump-state", dump.string()});
+  RunResult r = run({"desktop", "--demo", "scroll", "--size", "160x100", "--no-panel", "--frames",
+                     "100", "--dump-state", dump.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   expectNoValidation(r.err);
   auto j = readJson(dump);
   EXPECT_EQ(j["frames"], 100);
-  EXPECT_EQ(j["renders"], 1);  // 99 unchanged frames, 0 renders
+  EXPECT_EQ(j["renders"], 1);       // 99 unchanged frames, 0 renders
+  EXPECT_EQ(j["view_width"], 160);  // --no-panel: the window is the view
+  EXPECT_EQ(j["panel_width"], 0);
+  EXPECT_GT(j["idle_frame_ms_median"].get<double>(), 0.0);
+  EXPECT_GT(j["render_frame_ms_median"].get<double>(), 0.0);
   EXPECT_EQ(j["validation_errors"], 0);
   EXPECT_EQ(j["validation_warnings"], 0);
 }

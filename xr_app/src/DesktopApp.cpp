@@ -201,7 +201,8 @@ Result<bool> DesktopApp::frame(bool readBack) {
     applyPanel(a);
   }
   drawBrushFeedback();
-  if (dirty_ || !upload_->hasImage()) {
+  const bool rendered = dirty_ || !upload_->hasImage();
+  if (rendered) {
     if (auto r = renderView(); !r) {
       ImGui::EndFrame();
       return r.error();
@@ -222,6 +223,7 @@ Result<bool> DesktopApp::frame(bool readBack) {
   double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   frameMs_ = frames_ == 1 ? ms : 0.9 * frameMs_ + 0.1 * ms;
+  (rendered ? renderFrameTimes_ : frameTimes_).push_back(ms);
   return true;
 }
 

@@ -113,6 +113,7 @@ class DesktopApp {
   std::size_t renders_ = 0, frames_ = 0;
   double gpuMs_ = -1.0, frameMs_ = 0.0;
   std::optional<std::chrono::steady_clock::time_point> lastFrame_;  // paint time steps
+  std::vector<double> frameTimes_, renderFrameTimes_;               // ms, for --dump-state medians
 
   // Edits.
   std::unique_ptr<interaction::BrushIndex> index_;

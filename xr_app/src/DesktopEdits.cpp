@@ -23,6 +23,12 @@ namespace {
 // The selection's highlight: a translucent yellow, premultiplied.
 const glm::vec4 kSelected(0.40f, 0.32f, 0.0f, 0.40f);
 
+double median(std::vector<double> v) {
+  if (v.empty()) return -1.0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
 bool insideView(double x, double y, int w, int h) {
   return x >= 0.0 && y >= 0.0 && x < double(w) && y < double(h);
 }
@@ -363,6 +369,11 @@ Result<void> DesktopApp::writeDump(const std::string& path) const {
       {"saves", autosave_ ? autosave_->saveCount() : 0},
       {"eye", {cam.eye.x, cam.eye.y, cam.eye.z}},
       {"target", {cam.target.x, cam.target.y, cam.target.z}},
+      // Wall time of whole frames (input, panel, copy, present), median, ms:
+      // those that re-rendered the view and those that reused it; -1: none.
+      {"render_frame_ms_median", median(renderFrameTimes_)},
+      {"idle_frame_ms_median", median(frameTimes_)},
+      {"gpu_ms_last", gpuMs_},
       {"validation_warnings", inst.warningCount()},
       {"validation_errors", inst.errorCount()},
   };

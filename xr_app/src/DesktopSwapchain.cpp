@@ -112,7 +112,9 @@ void DesktopSwapchain::destroyImages() {
 
 void DesktopSwapchain::recreate(std::uint32_t width, std::uint32_t height) {
   VkDevice d = device_.handle();
-  waitIdle();
+  // The whole device, not just the last frame's fence: a present may still
+  // wait on a render-done semaphore, which the fence does not cover.
+  CHECK_VK(vkDeviceWaitIdle(d));
   destroyImages();
   VkSurfaceCapabilitiesKHR caps;
   CHECK_VK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(device_.physical(), surface_, &caps));
