@@ -1,7 +1,8 @@
 // Scripted mouse and keys (xdotool, real X events through Xvfb) on the real
 // window: left drags paint with the screen-circle brush, Ctrl+Z undoes the
 // second stroke, a middle drag changes brush size and strength, a right drag
-// selects, Ctrl+Q quits and the session is saved. Asserted on the saved
+// selects, a panel click switches to the classical view, a resize recreates
+// the swapchain, Ctrl+Q quits and the session is saved. Asserted on the saved
 // session's ray lengths (changed under the first stroke, nowhere far from
 // it, not under the undone one) and on the state dump.
 #include <cstdio>
@@ -128,6 +129,14 @@ TEST_F(DesktopInputTest, MouseAndKeysPaintAdjustSelectAndUndo) {
   std::this_thread::sleep_for(200ms);
   drag(2, {300, H - 5}, {340, H - 45});  // up 40: bigger; right 40: stronger
   drag(3, {250, 5}, {320, H - 5});       // selects
+  // The panel takes real clicks: its "context view" checkbox (ImGui's fixed
+  // layout: the second row, 17 px into the panel) switches to the classical view.
+  move(W + 17, 57);
+  std::this_thread::sleep_for(150ms);
+  ASSERT_TRUE(xdo("mousedown 1"));
+  std::this_thread::sleep_for(150ms);
+  ASSERT_TRUE(xdo("mouseup 1"));
+  std::this_thread::sleep_for(150ms);
   // A resize recreates the swapchain; the panel keeps its width.
   ASSERT_TRUE(xdo("windowsize " + window + " 900 120"));
   for (int i = 0; i < 100; ++i) std::this_thread::sleep_for(20ms);
@@ -144,6 +153,7 @@ TEST_F(DesktopInputTest, MouseAndKeysPaintAdjustSelectAndUndo) {
   EXPECT_GT(state["brush_radius_px"].get<double>(), radius + 10.0) << state.dump();
   EXPECT_GT(state["strength"].get<double>(), 3.0) << state.dump();
   EXPECT_GT(state["selected"].get<int>(), 0) << state.dump();
+  EXPECT_EQ(state["context"], true) << state.dump();
   EXPECT_EQ(state["view_width"], 700) << state.dump();
   EXPECT_EQ(state["view_height"], 120) << state.dump();
   EXPECT_EQ(state["validation_errors"], 0);
