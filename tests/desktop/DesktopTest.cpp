@@ -9,11 +9,15 @@ namespace thinvol::test {
 namespace {
 
 TEST_F(DesktopTest, ScreenshotEqualsTheHeadlessRenderOfTheSameCamera) {
-  for (const std::string cam : {"persp", "ortho"}) {
-    std::vector<std::string> view = {"--demo", "scroll", "--size", "200x120", "--camera", cam};
+  const std::vector<std::vector<std::string>> views = {
+      {"--camera", "persp"}, {"--camera", "ortho"}, {"--context"}};
+  for (std::size_t k = 0; k < views.size(); ++k) {
+    std::vector<std::string> view = {"--demo", "scroll", "--size", "200x120"};
+    view.insert(view.end(), views[k].begin(), views[k].end());
+    const std::string tag = views[k].back();
     auto args = view;
     for (const char* a : {"--frames", "3", "--screenshot"}) args.push_back(a);
-    args.push_back((dir / ("window-" + cam + ".png")).string());
+    args.push_back((dir / ("window-" + tag + ".png")).string());
     args.insert(args.begin(), "desktop");
     RunResult w = run(args);
     ASSERT_EQ(w.code, 0) << w.err;
@@ -21,21 +25,21 @@ TEST_F(DesktopTest, ScreenshotEqualsTheHeadlessRenderOfTheSameCamera) {
     auto ref = view;
     ref.insert(ref.begin(), "render");
     for (const char* a : {"--opaque", "-o"}) ref.push_back(a);
-    ref.push_back((dir / ("render-" + cam + ".png")).string());
+    ref.push_back((dir / ("render-" + tag + ".png")).string());
     RunResult r = run(ref);
     ASSERT_EQ(r.code, 0) << r.err;
-    auto a = readPngRGBA(dir / ("window-" + cam + ".png"));
-    auto b = readPngRGBA(dir / ("render-" + cam + ".png"));
+    auto a = readPngRGBA(dir / ("window-" + tag + ".png"));
+    auto b = readPngRGBA(dir / ("render-" + tag + ".png"));
     ASSERT_TRUE(a.ok() && b.ok());
     ASSERT_EQ(a->width, 200);
     ASSERT_EQ(a->height, 120);
     ASSERT_EQ(b->width, 200);
     ImageDiff d = compareImages(*a, *b);
-    EXPECT_LE(d.rmse, 1.0) << cam;  // <= 1/255
+    EXPECT_LE(d.rmse, 1.0) << tag;  // <= 1/255
     // Not a black frame on both sides: the scroll is in view.
     double sum = 0;
     for (const auto& p : a->pixels) sum += p.r + p.g + p.b;
-    EXPECT_GT(sum / a->pixels.size(), 0.01) << cam;
+    EXPECT_GT(sum / a->pixels.size(), 0.01) << tag;
   }
 }
 
