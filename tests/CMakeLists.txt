@@ -54,9 +54,12 @@ endif()
 file(GLOB THINVOL_DESKTOP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/desktop/*.cpp)
 if(THINVOL_DESKTOP_TEST_SOURCES)
   add_executable(thinvol_desktop_tests ${THINVOL_DESKTOP_TEST_SOURCES})
-  target_include_directories(thinvol_desktop_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-  target_link_libraries(thinvol_desktop_tests PRIVATE thinvol_scene thinvol_warnings GTest::gtest_main
-                                                      nlohmann_json::nlohmann_json)
+  # The panel is tested in-process (PanelTest.cpp): the app library and ImGui.
+  target_include_directories(thinvol_desktop_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli
+                                                           ${PROJECT_SOURCE_DIR}/xr_app/src)
+  target_link_libraries(thinvol_desktop_tests PRIVATE thinvol_app thinvol_scene thinvol_warnings
+                                                      GTest::gtest_main nlohmann_json::nlohmann_json
+                                                      PkgConfig::IMGUI)
   target_compile_definitions(thinvol_desktop_tests PRIVATE THINVOL_BINARY="$<TARGET_FILE:thinvol>"
                                                         THINVOL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(thinvol_desktop_tests thinvol)

@@ -2,7 +2,7 @@
 # each subcommand lives in its own file under src/.
 # Dear ImGui: Debian's libimgui.a, which already holds the GLFW and Vulkan
 # backends (nothing of ImGui is compiled here); GLFW for the desktop window.
-pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET GLOBAL imgui)
 pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
 
 file(GLOB THINVOL_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
