@@ -121,7 +121,7 @@ TEST_F(DesktopTest, MainJobRendersHeadlessWithoutADisplay) {
   setenv("DISPLAY", saved.c_str(), 1);
   std::string err = slurp(dir / "stderr.txt");
   EXPECT_EQ(code, 0) << err;
-  EXPECT_NE(err.find("no XR runtime and no display"), std::string::npos) << err;
+  EXPECT_NE(err.find("no XR runtime and no usable display"), std::string::npos) << err;
   auto png = readPngRGBA(dir / "thinvol-demo.png");
   ASSERT_TRUE(png.ok()) << err;
   EXPECT_EQ(png->width, 900);

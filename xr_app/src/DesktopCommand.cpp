@@ -198,7 +198,13 @@ Result<int> runMainJob(const GlobalOptions& g) {
                    "demo\n");
     DesktopCliOptions o;
     o.inputs.demo = "scroll";
-    return runDesktop(o, nullptr, g);
+    Result<int> r = runDesktop(o, nullptr, g);
+    // A display without a Vulkan device that can present to it: the
+    // headless render still works (on the CPU reference if need be).
+    if (r.ok() || r.error().code != ErrorCode::Unsupported) return r;
+    if (!g.quiet)
+      std::fprintf(stderr, "warning: desktop: %s; falling back to the headless render\n",
+                   r.error().message().c_str());
   }
   // 3. Neither: the headless render of the demo.
   return renderDemoHeadless(g);

@@ -145,7 +145,7 @@ Result<int> renderDemoHeadless(const GlobalOptions& g) {
   const char* out = "thinvol-demo.png";
   if (!g.quiet)
     std::fprintf(stderr,
-                 "thinvol: no XR runtime and no display; rendering the built-in scroll demo "
+                 "thinvol: no XR runtime and no usable display; rendering the built-in scroll demo "
                  "headless (thin view, --fit) to %s\n",
                  out);
   SceneInputOptions in;
