@@ -223,7 +223,8 @@ Result<bool> DesktopApp::frame(bool readBack) {
   double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   frameMs_ = frames_ == 1 ? ms : 0.9 * frameMs_ + 0.1 * ms;
-  (rendered ? renderFrameTimes_ : frameTimes_).push_back(ms);
+  auto& times = rendered ? renderFrameTimes_ : frameTimes_;
+  if (times.size() < 100000) times.push_back(ms);  // bounded for long sessions
   return true;
 }
 

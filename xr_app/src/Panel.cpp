@@ -1,5 +1,7 @@
 #include "Panel.hpp"
 
+#include <cstdio>
+
 #include <imgui.h>
 
 namespace thinvol::app {
