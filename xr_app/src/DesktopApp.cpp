@@ -166,9 +166,8 @@ Result<void> DesktopApp::renderView() {
 
 Result<bool> DesktopApp::frame(bool readBack) {
   auto t0 = std::chrono::steady_clock::now();
-  static auto last = t0;
-  double dt = std::chrono::duration<double>(t0 - last).count();
-  last = t0;
+  double dt = lastFrame_ ? std::chrono::duration<double>(t0 - *lastFrame_).count() : 0.0;
+  lastFrame_ = t0;
   int fw = 0, fh = 0;
   window_->framebufferSize(fw, fh);
   if (fw <= 0 || fh <= 0) return false;  // minimised: no rendering
@@ -196,7 +195,8 @@ Result<bool> DesktopApp::frame(bool readBack) {
     applyPanel(a);
   }
   drawBrushFeedback();
-  if (dirty_ || !upload_->hasImage()) {
+  const bool rendered = dirty_ || !upload_->hasImage();
+  if (rendered) {
     if (auto r = renderView(); !r) {
       ImGui::EndFrame();
       return r.error();
@@ -217,6 +217,8 @@ Result<bool> DesktopApp::frame(bool readBack) {
   double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   frameMs_ = frames_ == 1 ? ms : 0.9 * frameMs_ + 0.1 * ms;
+  auto& times = rendered ? renderFrameTimes_ : frameTimes_;
+  if (times.size() < 100000) times.push_back(ms);  // bounded for long sessions
   return true;
 }
 
