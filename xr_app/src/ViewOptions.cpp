@@ -77,6 +77,10 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o) {
   cmd.add_flag("--clamp-crossing", o.clampCrossing,
                "Limit front/back to 0.9 of the focal distance where transformed rays cross")
       ->group("Rendering");
+
+  // Overlays of the classical view (views branch).
+  cmd.add_flag("--wireframe", o.wireframe, "Classical view: draw M_curv's edges over its surface")
+      ->group("Rendering");
 }
 
 namespace {
@@ -143,6 +147,10 @@ Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene)
   r.clampCrossing = o.clampCrossing;
   if (o.context && !o.overlay.empty())
     return badInput("--overlay", "colours the thin view; drop --context");
+  if (o.wireframe && (!o.context || o.noSurface))
+    return badInput("--wireframe", "draws M_curv's edges in the classical view: needs --context "
+                                   "and the surface (no --no-surface)");
+  p.wireframe = o.wireframe;
   if (!o.crop.empty()) {
     if (!o.context) return badInput("--crop", "only applies to the classical view (--context)");
     Box b{glm::min(vec3(o.crop), glm::dvec3(o.crop[3], o.crop[4], o.crop[5])),

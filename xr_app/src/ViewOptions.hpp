@@ -32,6 +32,8 @@ struct ViewOptions {
   bool backface = false;
   std::string overlay;  // "", "distortion" or "crossing" (thin view)
   bool clampCrossing = false;
+  // Views and overlays of the classical view (views branch).
+  bool wireframe = false;  // --wireframe: M_curv's edges in the classical view
 };
 
 void addViewOptions(CLI::App& cmd, ViewOptions& o);
