@@ -24,12 +24,17 @@ TEST_F(StereoCli, StereoWritesBothEyesEqualToTheCpuPair) {
   ASSERT_EQ(r.code, 0) << r.err;
   r = run(with({"--cpu", "-o", (dir / "cpu").string()}));
   ASSERT_EQ(r.code, 0) << r.err;
+  r = run(with({"--no-multiview", "-o", (dir / "twopass.png").string()}));
+  ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_FALSE(fs::exists(dir / "gpu.png"));
   for (const char* eye : {"left", "right"}) {
     auto g = readPngRGBA(dir / ("gpu_" + std::string(eye) + ".png"));
     auto c = readPngRGBA(dir / ("cpu_" + std::string(eye) + ".png"));
     ASSERT_TRUE(g.ok() && c.ok()) << eye;
     EXPECT_LE(compareImages(*g, *c).rmse, 2.0) << eye;
+    auto t = readPngRGBA(dir / ("twopass_" + std::string(eye) + ".png"));
+    ASSERT_TRUE(t.ok()) << eye;
+    EXPECT_LE(compareImages(*g, *t).rmse, 1.0) << eye << ": multiview vs a pass per eye";
   }
   auto l = readPngRGBA(dir / "gpu_left.png").value();
   auto rr = readPngRGBA(dir / "gpu_right.png").value();
@@ -56,6 +61,8 @@ TEST_F(StereoCli, BadCombinationsAreOneErrorLine) {
                      "--ipd", "");
   expectOneErrorLine(run({"render", "--demo", "dome", "--wireframe", "-o", out}), "--wireframe",
                      "--context");
+  expectOneErrorLine(run({"render", "--demo", "dome", "--no-multiview", "-o", out}),
+                     "--no-multiview", "--stereo");
   EXPECT_FALSE(fs::exists(out));
 }
 

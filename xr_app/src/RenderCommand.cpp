@@ -27,11 +27,13 @@ struct RenderOptions {
   int threads = 0;
   bool stereo = false;
   double ipd = 63.0;  // mm, as the scene
+  bool noMultiview = false;
 };
 
 struct Backend {
-  bool cpu = false;  // --cpu: the double-precision reference
-  int device = -1;   // --device N; -1: the best available
+  bool cpu = false;       // --cpu: the double-precision reference
+  int device = -1;        // --device N; -1: the best available
+  bool multiview = true;  // --no-multiview: a stereo pair as one render pass per eye
 };
 
 using Images = std::vector<ImageRGBA>;
@@ -66,7 +68,7 @@ Result<std::optional<Images>> renderGpu(const LoadedScene& scene, const Shell& s
   if (auto r = (*renderer)->setShell(shell); !r) return fallBack(r.error());
   gpu::FrameStats stats;
   const gpu::Frame frame{view.context ? gpu::FrameKind::Classical : gpu::FrameKind::Thin, cameras,
-                         view.params};
+                         view.params, backend.multiview};
   auto images = (*renderer)->renderViews(frame, &stats);
   if (!images) return fallBack(images.error());
   if (timing) {
@@ -74,7 +76,9 @@ Result<std::optional<Images>> renderGpu(const LoadedScene& scene, const Shell& s
     if (stats.gpuMs >= 0.0)
       std::printf("render: %.2f ms GPU time (%s, %d x %d%s)\n", stats.gpuMs,
                   (*renderer)->deviceName().c_str(), c.width, c.height,
-                  cameras.size() > 1 ? ", both eyes, multiview" : "");
+                  cameras.size() < 2  ? ""
+                  : backend.multiview ? ", both eyes, multiview"
+                                      : ", both eyes, a render pass each");
     else
       std::printf("render: no GPU timestamps on %s\n", (*renderer)->deviceName().c_str());
   }
@@ -173,9 +177,13 @@ CommandRun addRenderCommand(CLI::App& app, const GlobalOptions& g) {
                   "vector, parallel axes")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_flag("--no-multiview", o->noMultiview,
+                "Stereo on the GPU: one render pass per eye instead of multiview (to compare)");
   return [o, &g, cmd]() -> Result<int> {
     if (!o->stereo && cmd->count("--ipd") > 0)
       return badInput("--ipd", "sets the eye separation of --stereo; add --stereo");
+    if (!o->stereo && o->noMultiview)
+      return badInput("--no-multiview", "changes how --stereo renders; add --stereo");
     o->inputs.quiet = g.quiet;
     auto scene = loadScene(o->inputs);
     if (!scene.ok()) return scene.error();
@@ -184,7 +192,7 @@ CommandRun addRenderCommand(CLI::App& app, const GlobalOptions& g) {
     auto view = resolveView(o->view, *scene);
     if (!view.ok()) return view.error();
     return renderToFile(*scene, *view, o->out, o->threads, o->timing, o->opaque, g,
-                        Backend{o->cpu, o->device},
+                        Backend{o->cpu, o->device, !o->noMultiview},
                         o->stereo ? std::optional<double>(o->ipd) : std::nullopt);
   };
 }

@@ -148,8 +148,9 @@ Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene)
   if (o.context && !o.overlay.empty())
     return badInput("--overlay", "colours the thin view; drop --context");
   if (o.wireframe && (!o.context || o.noSurface))
-    return badInput("--wireframe", "draws M_curv's edges in the classical view: needs --context "
-                                   "and the surface (no --no-surface)");
+    return badInput("--wireframe",
+                    "draws M_curv's edges in the classical view: needs --context "
+                    "and the surface (no --no-surface)");
   p.wireframe = o.wireframe;
   if (!o.crop.empty()) {
     if (!o.context) return badInput("--crop", "only applies to the classical view (--context)");
