@@ -13,7 +13,9 @@
 //   Frame f{FrameKind::Thin, {left, right}, params};
 //   FrameStats st = *r->renderFrame(f);            // into the renderer's RGBA32F target
 //   ImageRGBA l = *r->readView(0), rr = *r->readView(1);
-//   r->renderFrame(f, {{img, VK_FORMAT_R8G8B8A8_SRGB, w, h, 0}, {img, ..., 1}}, sync);  // XR
+//   ExternalImage eyes[2] = {{img, VK_FORMAT_R8G8B8A8_SRGB, w, h, 0},   // XR: a 2-layer
+//                            {img, VK_FORMAT_R8G8B8A8_SRGB, w, h, 1}};  // swapchain image
+//   r->renderFrame(f, eyes);                       // + a FrameSync for a window's semaphores
 //
 // A frame whose inputs (views, params, multiview, the volume and shell as
 // last set or updated) equal the last one's is not rendered again
