@@ -128,6 +128,7 @@ Result<void> Renderer::ensureTarget(const Frame& frame) {
     return {};
   target_.reset();
   lastFrame_.reset();
+  haveImage_ = false;
   auto t = OffscreenTarget::create(*device_, *allocator_, c.width, c.height, layers);
   if (!t) return t.error();
   target_ = std::move(*t);
@@ -248,6 +249,7 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
       return stats;  // nothing to submit at all
   } else {
     lastFrame_.reset();  // until this one is rendered
+    haveImage_ = false;
     if (frame.kind == FrameKind::Thin)
       setThinUniforms(frame);
     else
@@ -277,6 +279,7 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
   TV_TRY(recorded);
   if (!stats.reused) {
     ++rendersIssued_;
+    haveImage_ = true;
     readbackCurrent_ = false;
     stats.gpuMs = readTimestamps();
     lastGpuMs_ = stats.gpuMs;
@@ -288,7 +291,7 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
 }
 
 Result<ImageRGBA> Renderer::readView(int view) {
-  if (!target_ || !lastFrame_) return badInput("readView", "no frame rendered yet");
+  if (!target_ || !haveImage_) return badInput("readView", "no frame rendered yet");
   if (view < 0 || view >= target_->layers())
     return badInput("readView", "view " + std::to_string(view) + " of a " +
                                     std::to_string(target_->layers()) + "-view frame");

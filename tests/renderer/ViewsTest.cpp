@@ -204,6 +204,7 @@ TEST_F(ViewsTest, UnchangedFrameIsNotRenderedAgain) {
   ASSERT_TRUE(renderer_->setShell(shell).ok());
   expectRendered(g, "a new volume and shell");
   renderer_->invalidate();
+  EXPECT_TRUE(renderer_->readView(1).ok()) << "invalidate() keeps the image";
   expectRendered(g, "invalidate()");
   Frame one{FrameKind::Thin, {g.views[0]}, g.params};
   expectRendered(one, "one view instead of two");

@@ -155,6 +155,7 @@ class Renderer {
   std::uint64_t lastVolumeGeneration_ = 0, lastShellGeneration_ = 0;
   std::uint64_t rendersIssued_ = 0;
   double lastGpuMs_ = -1.0;
+  bool haveImage_ = false;        // the target holds a rendered frame (readView works)
   bool readbackCurrent_ = false;  // the host buffer holds the target's current image
 
   Result<void> ensureTarget(const Frame& frame);
