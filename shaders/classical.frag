@@ -2,8 +2,9 @@
 // Classical pass, subpass 1: bounding-box ray casting of the whole volume in
 // the modes of spec §3 (renderClassicalCpu in scene/src/CpuRenderer.cpp):
 // the pixel ray ∩ the voxel-centre box (∩ the crop box) gives [t0, t1]; the
-// first M_curv hit from subpass 0 ends the ray, and the surface, shaded with
-// the headlight, is composited behind what the volume left.
+// first M_curv hit from subpass 0 ends the ray, and the surface's colour
+// from there (shaded, overlay, wireframe) is composited behind what the
+// volume left. The view comes from views.glsl (gl_ViewIndex under multiview).
 #extension GL_GOOGLE_include_directive : require
 #include "classical_common.glsl"
 #include "volume_sampling.glsl"

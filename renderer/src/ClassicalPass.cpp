@@ -192,7 +192,7 @@ VkPipeline ClassicalPass::makePipeline(bool surface, bool manualFilter, bool mul
   stages[2].pName = "main";
 
   // The surface reads the curved position of stream 0 and the overlay of
-  // stream 1; the full-screen triangle has no vertex input.
+  // stream 1; the full-screen quad has no vertex input.
   std::array<VkVertexInputBindingDescription, 2> vb{{
       {0, sizeof(ShellVertex), VK_VERTEX_INPUT_RATE_VERTEX},
       {1, sizeof(ShellVertexParams), VK_VERTEX_INPUT_RATE_VERTEX},

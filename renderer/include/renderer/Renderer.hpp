@@ -52,7 +52,8 @@ struct RendererOptions {
 };
 
 struct GpuRenderStats {
-  double gpuMs = -1.0;  // the pass between its timestamps; negative if unsupported
+  double gpuMs = -1.0;  // the frame's passes between timestamps (a reused frame: the last
+                        // render's); negative if unsupported
 };
 
 class ExternalTargetPass;

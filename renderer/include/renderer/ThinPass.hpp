@@ -2,8 +2,9 @@
 // geometry; per fragment, the interpolated frame C_p turns the view ray into
 // r = C_p r̄ (Eq. (7)), and the segment [-front, back] along it through the
 // curved point is marched in the volume (Eq. (8)), in the modes of spec §3.
-// Owns its render pass, pipelines, descriptor set, uniform buffer and the
-// timestamp queries.
+// Owns its render passes (one view, multiview), pipelines, descriptor set,
+// uniform buffers (its parameters, the frame's views) and framebuffers;
+// the frame's timestamps are the Renderer's.
 #pragma once
 
 #include <array>
