@@ -6,6 +6,7 @@
 //   2.5–3.5 s  squeeze, moving to P1 = P0 + (0.10, 0.05, 0) m → the panel follows
 //   3.5–4.0 s  squeeze at P1, then released
 //   A, A, B    (0.7 s presses, 0.7 s apart)           → tool both −
+//   thumbstick x = 1 for 1 s, then y = −1 for 1 s     → strength up, cone narrower
 // then SIGTERM, which ends the session cleanly and saves it. The saved ray
 // lengths changed where the brush cone (from P0, the initial panel pose)
 // has weight and nowhere else; the panel moved by P1 − P0; three tool steps.
@@ -45,6 +46,9 @@ RemoteData scripted(double t) {
   } else {
     r.pose.position = kP1;
   }
+  // Thumbstick: strength up, then the cone narrower.
+  if (t >= 4.0 && t < 5.0) r.thumbstick[0] = 1.0f;
+  if (t >= 5.5 && t < 6.5) r.thumbstick[1] = -1.0f;
   r.aClick = (t >= 4.0 && t < 4.7) || (t >= 5.4 && t < 6.1);
   r.bClick = t >= 6.8 && t < 7.5;
   return d;
@@ -140,6 +144,14 @@ TEST_F(XrRemote, ControllerPaintsGrabsAndCyclesTools) {
   EXPECT_EQ(v.at("tool").at("changes").get<int>(), 3) << v.dump(2);
   EXPECT_EQ(v.at("tool").at("tool").get<std::string>(), "both");
   EXPECT_EQ(v.at("tool").at("sign").get<int>(), -1);
+  // Full deflection for about a second: at most doubled / halved (frames
+  // longer than 0.1 s count as 0.1 s), and clearly moved.
+  const double strength = v.at("tool").at("strength").get<double>();
+  const double angle = v.at("tool").at("angle_deg").get<double>();
+  EXPECT_GT(strength, 2.1);
+  EXPECT_LT(strength, 4.0 * 1.05);
+  EXPECT_LT(angle, 2.5 / 1.05);
+  EXPECT_GT(angle, 1.25 / 1.05);
 
   // Grab: the panel moved rigidly with the grip, by P1 - P0.
   const glm::dmat4 T0 = matrixOf(v.at("panel").at("initial_T_local_flat_column_major"));

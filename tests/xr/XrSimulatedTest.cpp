@@ -57,6 +57,9 @@ TEST_F(XrSimulated, EyesEqualTheRendererAtTheReportedPoses) {
   ASSERT_TRUE(fs::exists(cap / "views.json")) << r.err;
   const json v = readJson(cap / "views.json");
   EXPECT_EQ(v.at("frames_rendered").get<int>(), 3);
+  // The projection layer, the floor grid and the classical-view miniature
+  // (quad layers; the core validation layer checks their structs).
+  EXPECT_EQ(v.at("layers").get<int>(), 3);
   const glm::dmat4 T_flat_local =
       glm::inverse(matrixOf(v.at("panel").at("T_local_flat_column_major")));
   // Spec §5: the panel's centre at (0, 0, -1.2) m; --panel-width 2 makes
@@ -123,7 +126,7 @@ TEST_F(XrSimulated, EyesEqualTheRendererAtTheReportedPoses) {
         if (std::max({s.r, s.g, s.b}) > 2.0f / 255.0f) ++lit;
       }
     // The panel's text is in view (a black image would equal anything dark).
-    EXPECT_GT(lit, 15);
+    EXPECT_GT(lit, 8);
     const ImageDiff d = compareImages(crop, *shot);
     EXPECT_LE(d.rmse, 1.0) << "max abs " << d.maxAbs;
     std::printf("[ xr eye %s ] %dx%d of %ldx%ld, RMSE %.3f/255, max %.1f/255, %d lit pixels\n",

@@ -19,6 +19,7 @@
 #include "XrCheck.hpp"
 #include "XrFrameLoop.hpp"
 #include "XrProgram.hpp"
+#include "XrRoomLayers.hpp"
 #include "interaction/SessionAutosave.hpp"
 
 namespace thinvol::app {
@@ -60,6 +61,22 @@ class StopSignals {
   struct sigaction oldInt_ {
   }, oldTerm_{};
 };
+
+// The miniature's camera: the volume box from the oblique direction of
+// `render --context`, z up.
+Camera miniatureCamera(const Volume& v) {
+  const glm::dvec3 a = v.indexToPhysical(glm::dvec3(0.0));
+  const glm::dvec3 b = v.indexToPhysical(glm::dvec3(v.dims() - glm::ivec3(1)));
+  const glm::dvec3 centre = 0.5 * (a + b);
+  Camera c;
+  c.width = c.height = XrRoomLayers::kMiniaturePixels;
+  c.fovYDegrees = 40.0;
+  const double dist = 0.5 * glm::length(b - a) / std::sin(glm::radians(20.0)) * 1.05;
+  c.target = centre;
+  c.eye = centre + dist * glm::normalize(glm::dvec3(0.55, -1.0, 0.45));
+  c.up = {0, 0, 1};
+  return c;
+}
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -233,6 +250,27 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
                      [&] {
                        if (autosave) autosave->markDirty();
                      });
+    // The floor grid and the classical-view miniature beside the panel,
+    // re-rendered after each stroke (M_curv may have moved).
+    auto quadUpload = std::make_unique<XrEyeUpload>((*renderer)->device());
+    auto room = std::make_unique<XrRoomLayers>(xrp);
+    room->uploadFloor(*quadUpload);
+    const Camera miniCamera = miniatureCamera(scene.volume);
+    std::size_t miniStrokes = SIZE_MAX;
+    Result<void> miniError;
+    loop.addExtraLayers(
+        [&](XrTime, const XrInputState&, std::vector<XrCompositionLayerBaseHeader*>& layers) {
+          if (miniStrokes != inter->strokes() && miniError) {
+            auto img = (*renderer)->renderClassical(miniCamera, view->params);
+            if (img)
+              room->setMiniature(*quadUpload, *img);
+            else
+              miniError = img.error();
+            miniStrokes = inter->strokes();
+          }
+          room->append(inter->T_local_flat(), lo, hi, layers);
+        });
+
     XrLoopOptions lo2;
     lo2.frames = o->frames;
     lo2.capture = o->capture;
@@ -264,15 +302,24 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
       if (!g.quiet) std::fprintf(stderr, "xr: %s\n", e.what());
     } catch (...) {
       (void)finish();
+      // The session goes before the renderer's Vulkan device it uses.
+      room.reset();
+      quadUpload.reset();
+      input.reset();
+      swapchains.reset();
+      xrp.destroySession();
       throw;
     }
     auto saved = finish();
+    room.reset();
+    quadUpload.reset();
     const std::vector<std::string> profiles = input->suggestedProfiles();
     input.reset();
     swapchains.reset();
     xrp.destroySession();
 
     if (!saved) return saved.error();
+    if (!miniError) return miniError.error();
     if (!stats) return stats.error();
     if (lost && !g.quiet)
       std::fprintf(stderr, "xr: the runtime ended the session (loss pending)%s\n",

@@ -95,7 +95,8 @@ void XrEyeUpload::ensure(HostBuffer& b, VkDeviceSize size, VkBufferUsageFlags us
 }
 
 std::optional<ImageRGBA> XrEyeUpload::upload(const ImageRGBA& rendered, const EyeRender& er,
-                                             VkImage image, VkFormat format, bool capture) {
+                                             VkImage image, VkFormat format, bool capture,
+                                             bool keepAlpha) {
   CHECK(eyeFormatSupported(format));
   CHECK(er.cropX >= 0 && er.cropY >= 0 && er.cropX + er.width <= rendered.width &&
         er.cropY + er.height <= rendered.height);
@@ -115,7 +116,7 @@ std::optional<ImageRGBA> XrEyeUpload::upload(const ImageRGBA& rendered, const Ey
         double v = std::clamp(c[k], 0.0, 1.0);
         o[bgra ? 2 - k : k] = toByte(srgb ? v : srgbToLinear(v));
       }
-      o[3] = 255;
+      o[3] = keepAlpha ? toByte(px.a) : 255;
     }
 
   device_.submitOnce("xr eye upload", [&](VkCommandBuffer cmd) {

@@ -40,8 +40,10 @@ class XrEyeUpload {
   // OpenXR hands it over and wants it back), er.width x er.height, of a
   // supported format. rendered: the camera's image of er. With capture, the
   // image's contents as display values (alpha 1) are returned.
+  // With keepAlpha (quad layers), alpha is stored too and rgb stays
+  // premultiplied, as OpenXR's layer blending expects by default.
   std::optional<ImageRGBA> upload(const ImageRGBA& rendered, const EyeRender& er, VkImage image,
-                                  VkFormat format, bool capture);
+                                  VkFormat format, bool capture, bool keepAlpha = false);
 
  private:
   struct HostBuffer {

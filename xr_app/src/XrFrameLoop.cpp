@@ -191,7 +191,8 @@ Result<void> XrFrameLoop::renderFrame(const XrFrameState& fs, const XrInputState
       captured_ = std::move(captured);
     }
   }
-  if (extraLayers_) extraLayers_(fs.predictedDisplayTime, in, layers);
+  for (const auto& extra : extraLayers_) extra(fs.predictedDisplayTime, in, layers);
+  lastLayerCount_ = layers.size();
   XrFrameEndInfo end{XR_TYPE_FRAME_END_INFO};
   end.displayTime = fs.predictedDisplayTime;
   end.environmentBlendMode = program_.blendMode();
@@ -260,6 +261,7 @@ Result<void> XrFrameLoop::writeCapture(const std::string& dir, const XrFrameStat
                 {"angle_deg", tool.shape.angleDegrees},
                 {"changes", stats.toolChanges}}},
               {"strokes", interaction_.strokes()},
+              {"layers", lastLayerCount_},
               {"hands", hand}};
   const std::string text = doc.dump(2) + "\n";
   return writeBytesAtomically(fs_::path(dir) / "views.json", text.data(), text.size());

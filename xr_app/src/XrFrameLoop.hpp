@@ -50,7 +50,7 @@ class XrFrameLoop {
               XrInteraction& interaction, Shell& shell, const RenderParams& params,
               std::mutex& shellMutex, std::function<void()> onEdit);
 
-  void setExtraLayers(ExtraLayers f) { extraLayers_ = std::move(f); }
+  void addExtraLayers(ExtraLayers f) { extraLayers_.push_back(std::move(f)); }
   // Runs until the session exits or is lost; the stats so far.
   Result<XrLoopStats> run(const XrLoopOptions& options);
 
@@ -70,7 +70,8 @@ class XrFrameLoop {
   RenderParams params_;
   std::mutex& shellMutex_;
   std::function<void()> onEdit_;
-  ExtraLayers extraLayers_;
+  std::vector<ExtraLayers> extraLayers_;
+  std::size_t lastLayerCount_ = 0;
   XrEyeUpload upload_;
   // The last rendered frame, for --capture.
   std::vector<XrView> views_;

@@ -1,0 +1,107 @@
+#include "XrRoomLayers.hpp"
+
+#include <cmath>
+
+namespace thinvol::app {
+
+namespace {
+
+constexpr int kFloorPixels = 512;
+constexpr double kFloorMetres = 4.0;
+
+XrPosef toXr(const EyePose& p) {
+  XrPosef x;
+  x.orientation = {float(p.orientation.x), float(p.orientation.y), float(p.orientation.z),
+                   float(p.orientation.w)};
+  x.position = {float(p.position.x), float(p.position.y), float(p.position.z)};
+  return x;
+}
+
+}  // namespace
+
+XrQuadLayer::XrQuadLayer(const XrProgram& program, int width, int height)
+    : swapchain_(program, 1, width, height) {}
+
+void XrQuadLayer::setImage(XrEyeUpload& upload, const ImageRGBA& image) {
+  CHECK(image.width == swapchain_.width() && image.height == swapchain_.height());
+  EyeRender whole;
+  whole.width = image.width;
+  whole.height = image.height;
+  VkImage target = swapchain_.acquire(0);
+  upload.upload(image, whole, target, swapchain_.format(), false, true);
+  swapchain_.release(0);
+  hasImage_ = true;
+}
+
+XrCompositionLayerBaseHeader* XrQuadLayer::layer(XrSpace space, const EyePose& pose,
+                                                 glm::dvec2 size) {
+  quad_ = {XR_TYPE_COMPOSITION_LAYER_QUAD};
+  quad_.layerFlags = XR_COMPOSITION_LAYER_BLEND_TEXTURE_SOURCE_ALPHA_BIT;
+  quad_.space = space;
+  quad_.eyeVisibility = XR_EYE_VISIBILITY_BOTH;
+  quad_.subImage.swapchain = swapchain_.handle(0);
+  quad_.subImage.imageRect = {{0, 0}, {swapchain_.width(), swapchain_.height()}};
+  quad_.pose = toXr(pose);
+  quad_.size = {float(size.x), float(size.y)};
+  return reinterpret_cast<XrCompositionLayerBaseHeader*>(&quad_);
+}
+
+ImageRGBA floorGridImage(int pixels, double metres) {
+  ImageRGBA img(pixels, pixels);
+  const double perLine = pixels * 0.25 / metres;  // pixels between lines
+  for (int y = 0; y < pixels; ++y)
+    for (int x = 0; x < pixels; ++x) {
+      const double fx = std::fmod(x + 0.5, perLine), fy = std::fmod(y + 0.5, perLine);
+      const bool line = fx < 1.5 || fy < 1.5;
+      const bool metre =
+          std::fmod(x + 0.5, 4 * perLine) < 1.5 || std::fmod(y + 0.5, 4 * perLine) < 1.5;
+      const float a = metre ? 0.6f : line ? 0.3f : 0.0f;
+      img.at(x, y) = glm::vec4(0.6f * a, 0.7f * a, 0.8f * a, a);  // premultiplied grey-blue
+    }
+  return img;
+}
+
+XrRoomLayers::XrRoomLayers(const XrProgram& program)
+    : program_(program),
+      floor_(program, kFloorPixels, kFloorPixels),
+      miniature_(program, kMiniaturePixels, kMiniaturePixels) {}
+
+void XrRoomLayers::uploadFloor(XrEyeUpload& upload) {
+  if (floorUploaded_) return;
+  floor_.setImage(upload, floorGridImage(kFloorPixels, kFloorMetres));
+  floorUploaded_ = true;
+}
+
+void XrRoomLayers::setMiniature(XrEyeUpload& upload, const ImageRGBA& image) {
+  miniature_.setImage(upload, image);
+}
+
+void XrRoomLayers::append(const glm::dmat4& T_local_flat, const glm::dvec3& flatLo,
+                          const glm::dvec3& flatHi,
+                          std::vector<XrCompositionLayerBaseHeader*>& layers) {
+  // The floor: STAGE's y = 0, else 1.6 m below LOCAL's origin; under the
+  // panel's default place. A quad lies in its xy-plane: rotate it flat.
+  if (floor_.hasImage()) {
+    const bool stage = program_.stageSpace() != XR_NULL_HANDLE;
+    EyePose p;
+    p.position = {0.0, stage ? 0.0 : -1.6, -1.2};
+    p.orientation = glm::angleAxis(-0.5 * glm::pi<double>(), glm::dvec3(1, 0, 0));
+    layers.push_back(floor_.layer(stage ? program_.stageSpace() : program_.localSpace(), p,
+                                  {kFloorMetres, kFloorMetres}));
+  }
+  // The miniature: 0.4 m square, 0.3 m right of the panel's right edge,
+  // facing the same way as the panel, lower than its centre.
+  if (miniature_.hasImage()) {
+    const glm::dvec3 right(flatHi.x, 0.5 * (flatLo.y + flatHi.y), 0.0);
+    const glm::dvec3 edge = glm::dvec3(T_local_flat * glm::dvec4(right, 1.0));
+    const glm::dmat3 R = glm::dmat3(T_local_flat);
+    const double scale = glm::length(R[0]);
+    const glm::dmat3 rot = R / scale;
+    EyePose p;
+    p.position = edge + rot * glm::dvec3(0.5, -0.2, 0.1);
+    p.orientation = glm::quat_cast(rot);
+    layers.push_back(miniature_.layer(program_.localSpace(), p, {0.4, 0.4}));
+  }
+}
+
+}  // namespace thinvol::app
