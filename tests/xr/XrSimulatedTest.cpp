@@ -134,6 +134,33 @@ TEST_F(XrSimulated, EyesEqualTheRendererAtTheReportedPoses) {
   }
 }
 
+// --session: a new session is written at exit; a second run continues it
+// (no data options then) and saves it again; data options with a session
+// folder that holds one are refused.
+TEST_F(XrSimulated, SessionIsSavedAndContinued) {
+  SKIP_WITHOUT_MONADO();
+  const fs::path session = dir / "session";
+  const std::vector<std::string> common = {"--frames", "2",         "--eye-size",
+                                           "16x16",    "--session", session.string()};
+  auto args = [&](std::vector<std::string> a) {
+    a.insert(a.end(), common.begin(), common.end());
+    return a;
+  };
+  XrRun first = run(xrEnvironment(Driver::Simulated), args({"xr", "--demo", "scroll"}));
+  ASSERT_EQ(first.code, 0) << first.err;
+  expectNoValidationMessages(first);
+  ASSERT_TRUE(fs::exists(session / "session.json"));
+  ASSERT_TRUE(fs::exists(session / "ray_lengths.csv"));
+  const auto stamp = fs::last_write_time(session / "session.json");
+  XrRun again = run(xrEnvironment(Driver::Simulated), args({"xr"}));
+  ASSERT_EQ(again.code, 0) << again.err;
+  expectNoValidationMessages(again);
+  EXPECT_GE(fs::last_write_time(session / "session.json"), stamp);
+  XrRun both = run(xrEnvironment(Driver::Simulated), args({"xr", "--demo", "scroll"}));
+  EXPECT_EQ(both.code, 2) << both.err;
+  EXPECT_NE(both.err.find("error: --session"), std::string::npos) << both.err;
+}
+
 TEST_F(XrSimulated, NoRuntimeIsOneLineAndExitCode3) {
   XrRun r = run("XR_RUNTIME_JSON=" + quote((dir / "none.json").string()),
                 {"xr", "--demo", "scroll", "--frames", "1"});
