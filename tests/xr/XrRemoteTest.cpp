@@ -5,7 +5,8 @@
 //   1.5–2.5 s  squeeze at P0                          → grab starts
 //   2.5–3.5 s  squeeze, moving to P1 = P0 + (0.10, 0.05, 0) m → the panel follows
 //   3.5–4.0 s  squeeze at P1, then released
-//   A, A, B    (0.7 s presses, 0.7 s apart)           → tool both −
+//   A, A, B    (1 s presses, 1 s apart: a loaded CPU may
+//              sync the actions only every 0.5 s)      → tool both −
 //   thumbstick x = 1 for 1 s, then y = −1 for 1 s     → strength up, cone narrower
 // then SIGTERM, which ends the session cleanly and saves it. The saved ray
 // lengths changed where the brush cone (from P0, the initial panel pose)
@@ -48,12 +49,12 @@ RemoteData scripted(double t) {
   }
   // Thumbstick: strength up, then the cone narrower.
   if (t >= 4.0 && t < 5.0) r.thumbstick[0] = 1.0f;
-  if (t >= 5.5 && t < 6.5) r.thumbstick[1] = -1.0f;
-  r.aClick = (t >= 4.0 && t < 4.7) || (t >= 5.4 && t < 6.1);
-  r.bClick = t >= 6.8 && t < 7.5;
+  if (t >= 6.0 && t < 7.0) r.thumbstick[1] = -1.0f;
+  r.aClick = (t >= 4.0 && t < 5.0) || (t >= 6.0 && t < 7.0);
+  r.bClick = t >= 8.0 && t < 9.0;
   return d;
 }
-constexpr double kScriptEnd = 8.2;
+constexpr double kScriptEnd = 9.6;
 
 class XrRemote : public ::testing::Test {
  protected:
