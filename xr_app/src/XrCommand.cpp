@@ -259,7 +259,7 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     std::size_t miniStrokes = SIZE_MAX;
     Result<void> miniError;
     loop.addExtraLayers(
-        [&](XrTime, const XrInputState&, std::vector<XrCompositionLayerBaseHeader*>& layers) {
+        [&](XrTime, const XrInputState& in, std::vector<XrCompositionLayerBaseHeader*>& layers) {
           if (miniStrokes != inter->strokes() && miniError) {
             auto img = (*renderer)->renderClassical(miniCamera, view->params);
             if (img)
@@ -269,6 +269,7 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
             miniStrokes = inter->strokes();
           }
           room->append(inter->T_local_flat(), lo, hi, layers);
+          room->appendTablet(*quadUpload, in.leftGrip, inter->tool(), layers);
         });
 
     XrLoopOptions lo2;

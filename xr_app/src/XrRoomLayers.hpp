@@ -8,14 +8,17 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 #include "XrEyeCamera.hpp"
 #include "XrEyeUpload.hpp"
+#include "XrInput.hpp"
 #include "XrProgram.hpp"
 #include "XrSwapchains.hpp"
+#include "interaction/Tools.hpp"
 #include "scene/Image.hpp"
 
 namespace thinvol::app {
@@ -40,6 +43,12 @@ class XrQuadLayer {
 // A grid of lines every 0.25 m on a transparent background, `metres` wide.
 ImageRGBA floorGridImage(int pixels, double metres);
 
+// The tablet's placeholder until the Dear ImGui panel replaces it: a dark
+// card with the tool's colour (red +, blue −, white smooth) and two bars,
+// strength (log scale, 0.1 to 100 mm/s) and cone size (log scale, 0.5° to
+// 45°).
+ImageRGBA tabletStatusImage(int width, int height, const interaction::ToolSettings& tool);
+
 class XrRoomLayers {
  public:
   explicit XrRoomLayers(const XrProgram& program);
@@ -49,13 +58,18 @@ class XrRoomLayers {
   void append(const glm::dmat4& T_local_flat, const glm::dvec3& flatLo, const glm::dvec3& flatHi,
               std::vector<XrCompositionLayerBaseHeader*>& layers);
   void uploadFloor(XrEyeUpload& upload);
+  // The tablet card at the left grip (re-uploaded when the tool changed).
+  void appendTablet(XrEyeUpload& upload, const XrHandPose& leftGrip,
+                    const interaction::ToolSettings& tool,
+                    std::vector<XrCompositionLayerBaseHeader*>& layers);
 
   static constexpr int kMiniaturePixels = 256;
 
  private:
   const XrProgram& program_;
-  XrQuadLayer floor_, miniature_;
+  XrQuadLayer floor_, miniature_, tablet_;
   bool floorUploaded_ = false;
+  std::optional<interaction::ToolSettings> tabletTool_;
 };
 
 }  // namespace thinvol::app
