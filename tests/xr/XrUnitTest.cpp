@@ -2,6 +2,7 @@
 // placement of spec §5, the bindings file.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -9,6 +10,7 @@
 #include "XrBindings.hpp"
 #include "XrBrushFeedback.hpp"
 #include "XrEyeCamera.hpp"
+#include "XrRoomLayers.hpp"
 #include "scene/Phantoms.hpp"
 
 namespace thinvol::app {
@@ -157,6 +159,28 @@ TEST(XrBrushFeedback, RimWithStrengthPortionAndErase) {
   const auto erased = fb.update(index, std::nullopt, tool, 0.0);
   EXPECT_EQ(erased.first, range.first);
   for (const auto& o : shell.overlay) EXPECT_EQ(o, glm::vec4(0.0f));
+}
+
+// The floor grid: a line every 0.25 m (brighter every metre), transparent
+// between; the tablet card shows the tool's sign as red or blue.
+TEST(XrRoomLayers, FloorGridAndTabletCard) {
+  const ImageRGBA g = floorGridImage(512, 4.0);  // 32 px per 0.25 m
+  EXPECT_GT(g.at(0, 100).a, 0.0f);               // on the line x = 0
+  EXPECT_GT(g.at(32, 100).a, 0.0f);              // x = 0.25 m
+  EXPECT_EQ(g.at(16, 100).a, 0.0f);              // between lines
+  EXPECT_GT(g.at(128, 100).a, g.at(32, 100).a);  // the metre line is brighter
+  for (const auto& px : g.pixels) EXPECT_LE(std::max({px.r, px.g, px.b}), px.a);  // premultiplied
+  interaction::ToolSettings plus, minus;
+  minus.sign = -1;
+  const ImageRGBA a = tabletStatusImage(256, 192, plus), b = tabletStatusImage(256, 192, minus);
+  const glm::vec4 pa = a.at(128, 20), pb = b.at(128, 20);
+  EXPECT_GT(pa.r, pa.b);
+  EXPECT_GT(pb.b, pb.r);
+  // A stronger brush has a longer strength bar.
+  interaction::ToolSettings strong = plus;
+  strong.strength = 50.0;
+  const ImageRGBA s = tabletStatusImage(256, 192, strong);
+  EXPECT_NE(s.at(200, 100), a.at(200, 100));
 }
 
 }  // namespace

@@ -36,7 +36,7 @@ class XrQuadLayer {
 
  private:
   XrSwapchains swapchain_;
-  XrCompositionLayerQuad quad_{XR_TYPE_COMPOSITION_LAYER_QUAD};
+  XrCompositionLayerQuad quad_{};  // filled by layer()
   bool hasImage_ = false;
 };
 
