@@ -269,6 +269,8 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
             miniStrokes = inter->strokes();
           }
           room->append(inter->T_local_flat(), lo, hi, layers);
+          room->appendLaser(*quadUpload, in.rightAim, inter->T_local_flat(), loop.headPosition(),
+                            layers);
           room->appendTablet(*quadUpload, in.leftGrip, inter->tool(), layers);
         });
 

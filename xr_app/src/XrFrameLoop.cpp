@@ -159,6 +159,10 @@ Result<void> XrFrameLoop::renderFrame(const XrFrameState& fs, const XrInputState
   std::vector<XrCompositionLayerBaseHeader*> layers;
   XrCompositionLayerProjection layer{XR_TYPE_COMPOSITION_LAYER_PROJECTION};
   if ((vs.viewStateFlags & need) == need) {
+    head_ = glm::dvec3(0.0);
+    for (const XrView& view : views)
+      head_ +=
+          glm::dvec3(view.pose.position.x, view.pose.position.y, view.pose.position.z) / double(n);
     const glm::dmat4 T_flat_local = glm::inverse(interaction_.T_local_flat());
     std::vector<EyeRender> eyes;
     std::vector<ImageRGBA> captured;

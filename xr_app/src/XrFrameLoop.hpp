@@ -51,6 +51,8 @@ class XrFrameLoop {
               std::mutex& shellMutex, std::function<void()> onEdit);
 
   void addExtraLayers(ExtraLayers f) { extraLayers_.push_back(std::move(f)); }
+  // The mean of this frame's eye positions in LOCAL (for billboards).
+  glm::dvec3 headPosition() const { return head_; }
   // Runs until the session exits or is lost; the stats so far.
   Result<XrLoopStats> run(const XrLoopOptions& options);
 
@@ -72,6 +74,7 @@ class XrFrameLoop {
   std::function<void()> onEdit_;
   std::vector<ExtraLayers> extraLayers_;
   std::size_t lastLayerCount_ = 0;
+  glm::dvec3 head_{0.0};
   XrEyeUpload upload_;
   // The last rendered frame, for --capture.
   std::vector<XrView> views_;

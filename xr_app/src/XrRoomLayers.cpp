@@ -95,7 +95,50 @@ XrRoomLayers::XrRoomLayers(const XrProgram& program)
     : program_(program),
       floor_(program, kFloorPixels, kFloorPixels),
       miniature_(program, kMiniaturePixels, kMiniaturePixels),
-      tablet_(program, 256, 192) {}
+      tablet_(program, 256, 192),
+      laser_(program, 8, 128) {}
+
+ImageRGBA laserImage(int width, int height) {
+  ImageRGBA img(width, height);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const double across = 1.0 - std::abs((x + 0.5) / width * 2.0 - 1.0);  // 1 at the core
+      const double along = 1.0 - 0.7 * (y + 0.5) / height;  // row 0 at the controller
+      const float a = float(across * along * 0.9);
+      img.at(x, y) = glm::vec4(a, a * 0.35f, a * 0.3f, a);  // premultiplied red-white
+    }
+  return img;
+}
+
+void XrRoomLayers::appendLaser(XrEyeUpload& upload, const XrHandPose& rightAim,
+                               const glm::dmat4& T_local_flat, const glm::dvec3& headLocal,
+                               std::vector<XrCompositionLayerBaseHeader*>& layers) {
+  if (!rightAim.valid) return;
+  if (!laser_.hasImage()) laser_.setImage(upload, laserImage(8, 128));
+  const glm::dvec3 o = rightAim.pose.position;
+  const glm::dvec3 d = glm::normalize(rightAim.pose.orientation * glm::dvec3(0, 0, -1));
+  // The panel's plane: M_flat's z = 0, normal +z, in LOCAL.
+  const glm::dvec3 n = glm::normalize(glm::dmat3(T_local_flat) * glm::dvec3(0, 0, 1));
+  const glm::dvec3 q = glm::dvec3(T_local_flat[3]);
+  double length = 2.0;
+  const double denom = glm::dot(d, n);
+  if (std::abs(denom) > 1e-9) {
+    const double t = glm::dot(q - o, n) / denom;
+    if (t > 0.0) length = std::min(t, 10.0);
+  }
+  // The quad's y along the ray (row 0 of the image at the controller, the
+  // top of a quad is +y), z towards the head, x = y × z.
+  const glm::dvec3 y = -d;
+  glm::dvec3 z = headLocal - (o + 0.5 * length * d);
+  z -= y * glm::dot(z, y);
+  if (glm::length(z) < 1e-9) z = glm::abs(y.z) < 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(1, 0, 0);
+  z = glm::normalize(z - y * glm::dot(z, y));
+  const glm::dvec3 x = glm::cross(y, z);
+  EyePose p;
+  p.position = o + 0.5 * length * d;
+  p.orientation = glm::quat_cast(glm::dmat3(x, y, z));
+  layers.push_back(laser_.layer(program_.localSpace(), p, {0.004, length}));
+}
 
 void XrRoomLayers::appendTablet(XrEyeUpload& upload, const XrHandPose& leftGrip,
                                 const interaction::ToolSettings& tool,

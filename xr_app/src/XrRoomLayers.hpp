@@ -43,6 +43,9 @@ class XrQuadLayer {
 // A grid of lines every 0.25 m on a transparent background, `metres` wide.
 ImageRGBA floorGridImage(int pixels, double metres);
 
+// The laser: a bright core across the width, fading out along the length.
+ImageRGBA laserImage(int width, int height);
+
 // The tablet's placeholder until the Dear ImGui panel replaces it: a dark
 // card with the tool's colour (red +, blue −, white smooth) and two bars,
 // strength (log scale, 0.1 to 100 mm/s) and cone size (log scale, 0.5° to
@@ -58,6 +61,11 @@ class XrRoomLayers {
   void append(const glm::dmat4& T_local_flat, const glm::dvec3& flatLo, const glm::dvec3& flatHi,
               std::vector<XrCompositionLayerBaseHeader*>& layers);
   void uploadFloor(XrEyeUpload& upload);
+  // The laser ray of the right aim pose: a thin quad from the controller to
+  // where the ray meets the panel's plane (2 m long when it misses), turned
+  // about its axis to face the head.
+  void appendLaser(XrEyeUpload& upload, const XrHandPose& rightAim, const glm::dmat4& T_local_flat,
+                   const glm::dvec3& headLocal, std::vector<XrCompositionLayerBaseHeader*>& layers);
   // The tablet card at the left grip (re-uploaded when the tool changed).
   void appendTablet(XrEyeUpload& upload, const XrHandPose& leftGrip,
                     const interaction::ToolSettings& tool,
@@ -67,7 +75,7 @@ class XrRoomLayers {
 
  private:
   const XrProgram& program_;
-  XrQuadLayer floor_, miniature_, tablet_;
+  XrQuadLayer floor_, miniature_, tablet_, laser_;
   bool floorUploaded_ = false;
   std::optional<interaction::ToolSettings> tabletTool_;
 };
