@@ -1,16 +1,18 @@
 // `thinvol xr` driven by Monado's remote driver: a client written here moves
-// the right controller. One session, scripted in time from the moment the
-// app reports FOCUSED:
-//   0.0–1.5 s  aimed at the panel, trigger held       → paints (tool both +)
-//   1.5–2.5 s  squeeze at P0                          → grab starts
-//   2.5–3.5 s  squeeze, moving to P1 = P0 + (0.10, 0.05, 0) m → the panel follows
-//   3.5–4.0 s  squeeze at P1, then released
-//   A, A, B    (1 s presses, 1 s apart: a loaded CPU may
-//              sync the actions only every 0.5 s)      → tool both −
-//   thumbstick x = 1 for 1 s, then y = −1 for 1 s     → strength up, cone narrower
+// the right controller through one session, each step waiting for the app's
+// -v line that says it saw the previous one (so a slow, loaded CPU only
+// makes the test longer, never wrong):
+//   aimed at the panel from P0, trigger held       → "xr: painting", then a
+//                                                    second, released → "xr: stroke 1"
+//   squeeze at P0                                  → "xr: grab"; move to
+//                                                    P1 = P0 + (0.10, 0.05, 0) m over 1 s,
+//                                                    hold 2 s, release → "xr: grab released"
+//   A (thumbstick x = 1), A (thumbstick y = −1), B → "xr: tool ..." each; held
+//                                                    1 s more, released for 2 s
 // then SIGTERM, which ends the session cleanly and saves it. The saved ray
 // lengths changed where the brush cone (from P0, the initial panel pose)
-// has weight and nowhere else; the panel moved by P1 − P0; three tool steps.
+// has weight and nowhere else; the panel moved by P1 − P0; three tool steps
+// (both + → both − → front + → both −); strength up, cone narrower.
 #include <atomic>
 #include <mutex>
 #include <set>
@@ -30,31 +32,15 @@ using Clock = std::chrono::steady_clock;
 const RemoteVec3 kP0{0.0f, 1.6f, -0.4f};  // tracking origin; LOCAL is 1.6 m up
 const RemoteVec3 kP1{0.10f, 1.65f, -0.4f};
 
-RemoteData scripted(double t) {
+// The state the client sends: HMD at the origin 1.6 m up, left hand idle,
+// right hand at P0 pointing along -z (at the panel), nothing pressed.
+RemoteData restState() {
   RemoteData d;
   d.head.center.position = {0.0f, 1.6f, 0.0f};
   d.left.pose.position = {-0.2f, 1.3f, -0.5f};
-  RemoteController& r = d.right;
-  r.pose.position = kP0;
-  if (t < 0.0) return d;
-  if (t < 1.5) {
-    r.trigger = 1.0f;
-    r.triggerClick = r.triggerTouch = true;
-  } else if (t < 4.0) {
-    r.squeeze = 1.0f;
-    const float a = float(std::clamp((t - 2.5) / 1.0, 0.0, 1.0));
-    r.pose.position = {kP0.x + a * (kP1.x - kP0.x), kP0.y + a * (kP1.y - kP0.y), kP0.z};
-  } else {
-    r.pose.position = kP1;
-  }
-  // Thumbstick: strength up, then the cone narrower.
-  if (t >= 4.0 && t < 5.0) r.thumbstick[0] = 1.0f;
-  if (t >= 6.0 && t < 7.0) r.thumbstick[1] = -1.0f;
-  r.aClick = (t >= 4.0 && t < 5.0) || (t >= 6.0 && t < 7.0);
-  r.bClick = t >= 8.0 && t < 9.0;
+  d.right.pose.position = kP0;
   return d;
 }
-constexpr double kScriptEnd = 9.6;
 
 class XrRemote : public ::testing::Test {
  protected:
@@ -87,56 +73,117 @@ TEST_F(XrRemote, ControllerPaintsGrabsAndCyclesTools) {
     ::_exit(127);
   }
 
-  // The client: connect as soon as the runtime listens, then play the
-  // script (t < 0 until the app is focused).
+  // The sender: connects as soon as the runtime listens, then sends the
+  // current state every 10 ms.
+  std::mutex stateMutex;
+  RemoteData state = restState();
+  auto edit = [&](auto f) {
+    std::lock_guard<std::mutex> lock(stateMutex);
+    f(state.right);
+  };
   std::atomic<bool> stop{false}, connected{false};
-  std::atomic<long long> focusedAt{-1};  // steady_clock ticks
-  std::thread client([&] {
+  std::thread sender([&] {
     RemoteClient c;
     while (!stop && !c.connect()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     connected = !stop.load();
     while (!stop) {
-      const long long f = focusedAt;
-      const double t =
-          f < 0
-              ? -1.0
-              : std::chrono::duration<double>(Clock::now().time_since_epoch() - Clock::duration(f))
-                    .count();
-      if (!c.send(scripted(t))) break;
+      RemoteData d;
+      {
+        std::lock_guard<std::mutex> lock(stateMutex);
+        d = state;
+      }
+      if (!c.send(d)) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   });
 
+  // The script. waitFor: the app's stderr holds `needle` `count` times.
   int status = 0;
   bool exited = false;
-  const auto start = Clock::now();
-  while (!exited && Clock::now() - start < std::chrono::seconds(120)) {
-    exited = ::waitpid(pid, &status, WNOHANG) == pid;
-    if (exited) break;
-    if (focusedAt < 0 &&
-        slurpFile(errFile).find("-> XR_SESSION_STATE_FOCUSED") != std::string::npos)
-      focusedAt = Clock::now().time_since_epoch().count();
-    if (focusedAt >= 0 && Clock::now().time_since_epoch() - Clock::duration(focusedAt.load()) >
-                              std::chrono::duration_cast<Clock::duration>(
-                                  std::chrono::duration<double>(kScriptEnd))) {
-      ::kill(pid, SIGTERM);
-      exited = ::waitpid(pid, &status, 0) == pid;
-      break;
+  std::string failedStep;
+  auto waitFor = [&](const std::string& needle, int count, double seconds) {
+    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                          std::chrono::duration<double>(seconds));
+    while (Clock::now() < until) {
+      const std::string err = slurpFile(errFile);
+      int n = 0;
+      for (std::size_t p = err.find(needle); p != std::string::npos; p = err.find(needle, p + 1))
+        ++n;
+      if (n >= count) return true;
+      if (::waitpid(pid, &status, WNOHANG) == pid) {
+        exited = true;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (failedStep.empty()) failedStep = needle + " x" + std::to_string(count);
+    return false;
+  };
+  auto sleepS = [](double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); };
+  bool ok =
+      waitFor("-> XR_SESSION_STATE_FOCUSED", 1, 120) && waitFor("xr: first frame rendered", 1, 120);
+  if (ok) {  // paint
+    edit([](RemoteController& r) {
+      r.trigger = 1.0f;
+      r.triggerClick = r.triggerTouch = true;
+    });
+    ok = waitFor("xr: painting", 1, 30);
+    sleepS(1.0);
+    edit([](RemoteController& r) {
+      r.trigger = 0.0f;
+      r.triggerClick = r.triggerTouch = false;
+    });
+    ok = ok && waitFor("xr: stroke 1", 1, 30);
+  }
+  if (ok) {  // grab and move
+    edit([](RemoteController& r) { r.squeeze = 1.0f; });
+    ok = waitFor("xr: grab\n", 1, 30);
+    for (int k = 1; ok && k <= 50; ++k) {
+      const float a = k / 50.0f;
+      edit([&](RemoteController& r) {
+        r.pose.position = {kP0.x + a * (kP1.x - kP0.x), kP0.y + a * (kP1.y - kP0.y), kP0.z};
+      });
+      sleepS(0.02);
+    }
+    sleepS(2.0);
+    edit([](RemoteController& r) { r.squeeze = 0.0f; });
+    ok = ok && waitFor("xr: grab released", 1, 30);
+  }
+  for (int k = 1; ok && k <= 3; ++k) {  // A, A, B with the thumbstick
+    edit([&](RemoteController& r) {
+      r.aClick = k < 3;
+      r.bClick = k == 3;
+      r.thumbstick[0] = k == 1 ? 1.0f : 0.0f;
+      r.thumbstick[1] = k == 2 ? -1.0f : 0.0f;
+    });
+    ok = waitFor("xr: tool ", k, 30);
+    sleepS(1.0);
+    edit([](RemoteController& r) {
+      r.aClick = r.bClick = false;
+      r.thumbstick[0] = r.thumbstick[1] = 0.0f;
+    });
+    sleepS(2.0);
+  }
+  if (!exited) {
+    ::kill(pid, SIGTERM);
+    const auto until = Clock::now() + std::chrono::seconds(60);
+    while (!exited && Clock::now() < until) {
+      exited = ::waitpid(pid, &status, WNOHANG) == pid;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
   }
   if (!exited) {
     ::kill(pid, SIGKILL);
     ::waitpid(pid, &status, 0);
   }
   stop = true;
-  client.join();
+  sender.join();
   XrRun r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = slurpFile(outFile);
   r.err = slurpFile(errFile);
   ASSERT_TRUE(connected) << r.err;
-  ASSERT_GE(focusedAt.load(), 0) << "never focused:\n" << r.err;
+  ASSERT_TRUE(ok) << "the app never said " << failedStep << ":\n" << r.err;
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   expectNoValidationMessages(r);
 

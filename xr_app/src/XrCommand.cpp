@@ -258,16 +258,21 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     const Camera miniCamera = miniatureCamera(scene.volume);
     std::size_t miniStrokes = SIZE_MAX;
     Result<void> miniError;
+    auto renderMiniature = [&] {
+      if (miniStrokes == inter->strokes() || !miniError) return;
+      auto img = (*renderer)->renderClassical(miniCamera, view->params);
+      if (img)
+        room->setMiniature(*quadUpload, *img);
+      else
+        miniError = img.error();
+      miniStrokes = inter->strokes();
+    };
+    // Before the loop: the first frame should not wait for the classical
+    // pass (its first use builds its pipelines).
+    renderMiniature();
     loop.addExtraLayers(
         [&](XrTime, const XrInputState& in, std::vector<XrCompositionLayerBaseHeader*>& layers) {
-          if (miniStrokes != inter->strokes() && miniError) {
-            auto img = (*renderer)->renderClassical(miniCamera, view->params);
-            if (img)
-              room->setMiniature(*quadUpload, *img);
-            else
-              miniError = img.error();
-            miniStrokes = inter->strokes();
-          }
+          renderMiniature();
           room->append(inter->T_local_flat(), lo, hi, layers);
           room->appendLaser(*quadUpload, in.rightAim, inter->T_local_flat(), loop.headPosition(),
                             layers);

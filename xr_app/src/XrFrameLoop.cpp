@@ -94,10 +94,27 @@ Result<XrLoopStats> XrFrameLoop::run(const XrLoopOptions& o) {
     {
       std::lock_guard<std::mutex> lock(shellMutex_);
       const auto toolBefore = interaction_.tool();
+      const bool grabBefore = interaction_.grabbing();
+      const std::size_t strokesBefore = interaction_.strokes();
       XrInteraction::Update u = interaction_.update(in, dt);
-      if (interaction_.tool().tool != toolBefore.tool ||
-          interaction_.tool().sign != toolBefore.sign)
+      const auto& tool = interaction_.tool();
+      if (tool.tool != toolBefore.tool || tool.sign != toolBefore.sign) {
         ++stats.toolChanges;
+        if (o.verbose)
+          std::fprintf(stderr, "xr: tool %s %s\n",
+                       std::string(interaction::toString(tool.tool)).c_str(),
+                       tool.sign > 0 ? "+" : "-");
+      }
+      // -v: what the controllers did, one line each (scripted tests wait on them).
+      if (o.verbose) {
+        if (interaction_.grabbing() != grabBefore)
+          std::fprintf(stderr, "%s\n", interaction_.grabbing() ? "xr: grab" : "xr: grab released");
+        if (u.edited() && !paintingReported_) std::fprintf(stderr, "xr: painting\n");
+        if (interaction_.strokes() != strokesBefore)
+          std::fprintf(stderr, "xr: stroke %zu\n", interaction_.strokes());
+      }
+      if (u.edited()) paintingReported_ = true;
+      if (!interaction_.painting()) paintingReported_ = false;
       XrBrushFeedback::Range fb = feedback_.update(interaction_.index(), interaction_.pointer(),
                                                    interaction_.tool(), in.trigger);
       // One upload of the union of what the edit and the feedback touched.
@@ -118,6 +135,7 @@ Result<XrLoopStats> XrFrameLoop::run(const XrLoopOptions& o) {
     if (fs.shouldRender) {
       TV_TRY(renderFrame(fs, in, captureEvery || (last && !o.capture.empty()), o, stats));
       ++stats.rendered;
+      if (stats.rendered == 1 && o.verbose) std::fprintf(stderr, "xr: first frame rendered\n");
       lastRendered = fs;
       lastInput = in;
     } else {

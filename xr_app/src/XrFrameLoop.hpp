@@ -75,6 +75,7 @@ class XrFrameLoop {
   std::vector<ExtraLayers> extraLayers_;
   std::size_t lastLayerCount_ = 0;
   glm::dvec3 head_{0.0};
+  bool paintingReported_ = false;  // "xr: painting" said for this stroke
   XrEyeUpload upload_;
   // The last rendered frame, for --capture.
   std::vector<XrView> views_;
