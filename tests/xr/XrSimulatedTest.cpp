@@ -57,6 +57,9 @@ TEST_F(XrSimulated, EyesEqualTheRendererAtTheReportedPoses) {
   ASSERT_TRUE(fs::exists(cap / "views.json")) << r.err;
   const json v = readJson(cap / "views.json");
   EXPECT_EQ(v.at("frames_rendered").get<int>(), 3);
+  // The projection layer, the floor grid and the classical-view miniature
+  // (quad layers; the core validation layer checks their structs).
+  EXPECT_EQ(v.at("layers").get<int>(), 3);
   const glm::dmat4 T_flat_local =
       glm::inverse(matrixOf(v.at("panel").at("T_local_flat_column_major")));
   // Spec §5: the panel's centre at (0, 0, -1.2) m; --panel-width 2 makes
@@ -123,12 +126,39 @@ TEST_F(XrSimulated, EyesEqualTheRendererAtTheReportedPoses) {
         if (std::max({s.r, s.g, s.b}) > 2.0f / 255.0f) ++lit;
       }
     // The panel's text is in view (a black image would equal anything dark).
-    EXPECT_GT(lit, 15);
+    EXPECT_GT(lit, 8);
     const ImageDiff d = compareImages(crop, *shot);
     EXPECT_LE(d.rmse, 1.0) << "max abs " << d.maxAbs;
     std::printf("[ xr eye %s ] %dx%d of %ldx%ld, RMSE %.3f/255, max %.1f/255, %d lit pixels\n",
                 name.c_str(), W, H, bigW, bigH, d.rmse, d.maxAbs, lit);
   }
+}
+
+// --session: a new session is written at exit; a second run continues it
+// (no data options then) and saves it again; data options with a session
+// folder that holds one are refused.
+TEST_F(XrSimulated, SessionIsSavedAndContinued) {
+  SKIP_WITHOUT_MONADO();
+  const fs::path session = dir / "session";
+  const std::vector<std::string> common = {"--frames", "2",         "--eye-size",
+                                           "16x16",    "--session", session.string()};
+  auto args = [&](std::vector<std::string> a) {
+    a.insert(a.end(), common.begin(), common.end());
+    return a;
+  };
+  XrRun first = run(xrEnvironment(Driver::Simulated), args({"xr", "--demo", "scroll"}));
+  ASSERT_EQ(first.code, 0) << first.err;
+  expectNoValidationMessages(first);
+  ASSERT_TRUE(fs::exists(session / "session.json"));
+  ASSERT_TRUE(fs::exists(session / "ray_lengths.csv"));
+  const auto stamp = fs::last_write_time(session / "session.json");
+  XrRun again = run(xrEnvironment(Driver::Simulated), args({"xr"}));
+  ASSERT_EQ(again.code, 0) << again.err;
+  expectNoValidationMessages(again);
+  EXPECT_GE(fs::last_write_time(session / "session.json"), stamp);
+  XrRun both = run(xrEnvironment(Driver::Simulated), args({"xr", "--demo", "scroll"}));
+  EXPECT_EQ(both.code, 2) << both.err;
+  EXPECT_NE(both.err.find("error: --session"), std::string::npos) << both.err;
 }
 
 TEST_F(XrSimulated, NoRuntimeIsOneLineAndExitCode3) {

@@ -191,8 +191,9 @@ Result<int> runMainJob(const GlobalOptions& g) {
   // 1. XR when an OpenXR runtime with an HMD answers.
   if (xrRuntimeAnswers(g.verbose)) {
     if (!g.quiet)
-      std::fprintf(stderr, "thinvol: an OpenXR runtime answers; starting the XR session on the "
-                           "built-in scroll demo\n");
+      std::fprintf(stderr,
+                   "thinvol: an OpenXR runtime answers; starting the XR session on the "
+                   "built-in scroll demo\n");
     return runXrDemo(g);
   }
   // 2. The desktop window when a display exists.

@@ -50,7 +50,9 @@ class XrFrameLoop {
               XrInteraction& interaction, Shell& shell, const RenderParams& params,
               std::mutex& shellMutex, std::function<void()> onEdit);
 
-  void setExtraLayers(ExtraLayers f) { extraLayers_ = std::move(f); }
+  void addExtraLayers(ExtraLayers f) { extraLayers_.push_back(std::move(f)); }
+  // The mean of this frame's eye positions in LOCAL (for billboards).
+  glm::dvec3 headPosition() const { return head_; }
   // Runs until the session exits or is lost; the stats so far.
   Result<XrLoopStats> run(const XrLoopOptions& options);
 
@@ -70,7 +72,10 @@ class XrFrameLoop {
   RenderParams params_;
   std::mutex& shellMutex_;
   std::function<void()> onEdit_;
-  ExtraLayers extraLayers_;
+  std::vector<ExtraLayers> extraLayers_;
+  std::size_t lastLayerCount_ = 0;
+  glm::dvec3 head_{0.0};
+  bool paintingReported_ = false;  // "xr: painting" said for this stroke
   XrEyeUpload upload_;
   // The last rendered frame, for --capture.
   std::vector<XrView> views_;

@@ -1,0 +1,200 @@
+#include "XrRoomLayers.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace thinvol::app {
+
+namespace {
+
+constexpr int kFloorPixels = 512;
+constexpr double kFloorMetres = 4.0;
+
+XrPosef toXr(const EyePose& p) {
+  XrPosef x;
+  x.orientation = {float(p.orientation.x), float(p.orientation.y), float(p.orientation.z),
+                   float(p.orientation.w)};
+  x.position = {float(p.position.x), float(p.position.y), float(p.position.z)};
+  return x;
+}
+
+}  // namespace
+
+XrQuadLayer::XrQuadLayer(const XrProgram& program, int width, int height)
+    : swapchain_(program, 1, width, height) {}
+
+void XrQuadLayer::setImage(XrEyeUpload& upload, const ImageRGBA& image) {
+  CHECK(image.width == swapchain_.width() && image.height == swapchain_.height());
+  EyeRender whole;
+  whole.width = image.width;
+  whole.height = image.height;
+  VkImage target = swapchain_.acquire(0);
+  upload.upload(image, whole, target, swapchain_.format(), false, true);
+  swapchain_.release(0);
+  hasImage_ = true;
+}
+
+XrCompositionLayerBaseHeader* XrQuadLayer::layer(XrSpace space, const EyePose& pose,
+                                                 glm::dvec2 size) {
+  quad_ = {XR_TYPE_COMPOSITION_LAYER_QUAD};
+  quad_.layerFlags = XR_COMPOSITION_LAYER_BLEND_TEXTURE_SOURCE_ALPHA_BIT;
+  quad_.space = space;
+  quad_.eyeVisibility = XR_EYE_VISIBILITY_BOTH;
+  quad_.subImage.swapchain = swapchain_.handle(0);
+  quad_.subImage.imageRect = {{0, 0}, {swapchain_.width(), swapchain_.height()}};
+  quad_.pose = toXr(pose);
+  quad_.size = {float(size.x), float(size.y)};
+  return reinterpret_cast<XrCompositionLayerBaseHeader*>(&quad_);
+}
+
+ImageRGBA floorGridImage(int pixels, double metres) {
+  ImageRGBA img(pixels, pixels);
+  const double perLine = pixels * 0.25 / metres;  // pixels between lines
+  for (int y = 0; y < pixels; ++y)
+    for (int x = 0; x < pixels; ++x) {
+      const double fx = std::fmod(x + 0.5, perLine), fy = std::fmod(y + 0.5, perLine);
+      const bool line = fx < 1.5 || fy < 1.5;
+      const bool metre =
+          std::fmod(x + 0.5, 4 * perLine) < 1.5 || std::fmod(y + 0.5, 4 * perLine) < 1.5;
+      const float a = metre ? 0.6f : line ? 0.3f : 0.0f;
+      img.at(x, y) = glm::vec4(0.6f * a, 0.7f * a, 0.8f * a, a);  // premultiplied grey-blue
+    }
+  return img;
+}
+
+ImageRGBA tabletStatusImage(int width, int height, const interaction::ToolSettings& tool) {
+  ImageRGBA img(width, height);
+  glm::vec3 colour(1.0f);
+  if (tool.tool != interaction::Tool::Smooth)
+    colour = tool.sign > 0 ? glm::vec3(0.9f, 0.15f, 0.1f) : glm::vec3(0.1f, 0.3f, 0.95f);
+  auto logFraction = [](double v, double lo, double hi) {
+    return std::clamp(std::log(v / lo) / std::log(hi / lo), 0.0, 1.0);
+  };
+  const double strength = logFraction(tool.strength, 0.1, 100.0);
+  const double size = logFraction(tool.shape.angleDegrees, 0.5, 45.0);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const float a = 0.85f;
+      glm::vec3 c(0.12f);
+      const bool border = x < 3 || y < 3 || x >= width - 3 || y >= height - 3;
+      const double fx = (x + 0.5) / width, fy = (y + 0.5) / height;
+      if (border)
+        c = glm::vec3(0.8f);
+      else if (fy < 0.3 && fx > 0.08 && fx < 0.92)
+        c = colour;  // the tool's colour
+      else if (fy > 0.45 && fy < 0.6 && fx > 0.08 && fx < 0.08 + 0.84 * strength)
+        c = colour;
+      else if (fy > 0.75 && fy < 0.9 && fx > 0.08 && fx < 0.08 + 0.84 * size)
+        c = glm::vec3(0.85f);
+      img.at(x, y) = glm::vec4(c * a, a);
+    }
+  return img;
+}
+
+XrRoomLayers::XrRoomLayers(const XrProgram& program)
+    : program_(program),
+      floor_(program, kFloorPixels, kFloorPixels),
+      miniature_(program, kMiniaturePixels, kMiniaturePixels),
+      tablet_(program, 256, 192),
+      laser_(program, 8, 128) {}
+
+ImageRGBA laserImage(int width, int height) {
+  ImageRGBA img(width, height);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const double across = 1.0 - std::abs((x + 0.5) / width * 2.0 - 1.0);  // 1 at the core
+      const double along = 1.0 - 0.7 * (y + 0.5) / height;  // row 0 at the controller
+      const float a = float(across * along * 0.9);
+      img.at(x, y) = glm::vec4(a, a * 0.35f, a * 0.3f, a);  // premultiplied red-white
+    }
+  return img;
+}
+
+void XrRoomLayers::appendLaser(XrEyeUpload& upload, const XrHandPose& rightAim,
+                               const glm::dmat4& T_local_flat, const glm::dvec3& headLocal,
+                               std::vector<XrCompositionLayerBaseHeader*>& layers) {
+  if (!rightAim.valid) return;
+  if (!laser_.hasImage()) laser_.setImage(upload, laserImage(8, 128));
+  const glm::dvec3 o = rightAim.pose.position;
+  const glm::dvec3 d = glm::normalize(rightAim.pose.orientation * glm::dvec3(0, 0, -1));
+  // The panel's plane: M_flat's z = 0, normal +z, in LOCAL.
+  const glm::dvec3 n = glm::normalize(glm::dmat3(T_local_flat) * glm::dvec3(0, 0, 1));
+  const glm::dvec3 q = glm::dvec3(T_local_flat[3]);
+  double length = 2.0;
+  const double denom = glm::dot(d, n);
+  if (std::abs(denom) > 1e-9) {
+    const double t = glm::dot(q - o, n) / denom;
+    if (t > 0.0) length = std::min(t, 10.0);
+  }
+  // The quad's y along the ray (row 0 of the image at the controller, the
+  // top of a quad is +y), z towards the head, x = y × z.
+  const glm::dvec3 y = -d;
+  glm::dvec3 z = headLocal - (o + 0.5 * length * d);
+  z -= y * glm::dot(z, y);
+  if (glm::length(z) < 1e-9) z = glm::abs(y.z) < 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(1, 0, 0);
+  z = glm::normalize(z - y * glm::dot(z, y));
+  const glm::dvec3 x = glm::cross(y, z);
+  EyePose p;
+  p.position = o + 0.5 * length * d;
+  p.orientation = glm::quat_cast(glm::dmat3(x, y, z));
+  layers.push_back(laser_.layer(program_.localSpace(), p, {0.004, length}));
+}
+
+void XrRoomLayers::appendTablet(XrEyeUpload& upload, const XrHandPose& leftGrip,
+                                const interaction::ToolSettings& tool,
+                                std::vector<XrCompositionLayerBaseHeader*>& layers) {
+  if (!leftGrip.valid) return;
+  const bool changed = !tabletTool_ || tabletTool_->tool != tool.tool ||
+                       tabletTool_->sign != tool.sign || tabletTool_->strength != tool.strength ||
+                       tabletTool_->shape.angleDegrees != tool.shape.angleDegrees;
+  if (changed) {
+    tablet_.setImage(upload, tabletStatusImage(256, 192, tool));
+    tabletTool_ = tool;
+  }
+  // 0.2 m x 0.15 m, held above the grip and tilted towards the face.
+  EyePose p;
+  const glm::dquat tilt = glm::angleAxis(glm::radians(-40.0), glm::dvec3(1, 0, 0));
+  p.orientation = leftGrip.pose.orientation * tilt;
+  p.position = leftGrip.pose.position + leftGrip.pose.orientation * glm::dvec3(0.0, 0.08, -0.05);
+  layers.push_back(tablet_.layer(program_.localSpace(), p, {0.2, 0.15}));
+}
+
+void XrRoomLayers::uploadFloor(XrEyeUpload& upload) {
+  if (floorUploaded_) return;
+  floor_.setImage(upload, floorGridImage(kFloorPixels, kFloorMetres));
+  floorUploaded_ = true;
+}
+
+void XrRoomLayers::setMiniature(XrEyeUpload& upload, const ImageRGBA& image) {
+  miniature_.setImage(upload, image);
+}
+
+void XrRoomLayers::append(const glm::dmat4& T_local_flat, const glm::dvec3& flatLo,
+                          const glm::dvec3& flatHi,
+                          std::vector<XrCompositionLayerBaseHeader*>& layers) {
+  // The floor: STAGE's y = 0, else 1.6 m below LOCAL's origin; under the
+  // panel's default place. A quad lies in its xy-plane: rotate it flat.
+  if (floor_.hasImage()) {
+    const bool stage = program_.stageSpace() != XR_NULL_HANDLE;
+    EyePose p;
+    p.position = {0.0, stage ? 0.0 : -1.6, -1.2};
+    p.orientation = glm::angleAxis(-0.5 * glm::pi<double>(), glm::dvec3(1, 0, 0));
+    layers.push_back(floor_.layer(stage ? program_.stageSpace() : program_.localSpace(), p,
+                                  {kFloorMetres, kFloorMetres}));
+  }
+  // The miniature: 0.4 m square, 0.3 m right of the panel's right edge,
+  // facing the same way as the panel, lower than its centre.
+  if (miniature_.hasImage()) {
+    const glm::dvec3 right(flatHi.x, 0.5 * (flatLo.y + flatHi.y), 0.0);
+    const glm::dvec3 edge = glm::dvec3(T_local_flat * glm::dvec4(right, 1.0));
+    const glm::dmat3 R = glm::dmat3(T_local_flat);
+    const double scale = glm::length(R[0]);
+    const glm::dmat3 rot = R / scale;
+    EyePose p;
+    p.position = edge + rot * glm::dvec3(0.5, -0.2, 0.1);
+    p.orientation = glm::quat_cast(rot);
+    layers.push_back(miniature_.layer(program_.localSpace(), p, {0.4, 0.4}));
+  }
+}
+
+}  // namespace thinvol::app
