@@ -2,6 +2,8 @@
 // device and the validation layer on: the window's screenshot equals the
 // headless render of the same camera, idle frames do not re-render, and no
 // display is one clear line. Any Vulkan validation message fails.
+#include <optional>
+
 #include "DesktopFixture.hpp"
 #include "scene/Image.hpp"
 
@@ -99,8 +101,30 @@ TEST_F(DesktopTest, ContinuesASessionAndSavesItOnExit) {
 // `thinvol` without a subcommand: no XR runtime here, a display exists, so
 // it opens the desktop window on the demo (and says so); SIGTERM ends it
 // cleanly (exit 0, the same path as closing the window).
+// The main job tries XR first: these tests point the OpenXR loader at a
+// manifest that does not exist (the XR branch is tested in tests/xr).
+class NoXrRuntime {
+ public:
+  explicit NoXrRuntime(const fs::path& dir) {
+    if (const char* e = std::getenv("XR_RUNTIME_JSON")) saved_ = e;
+    setenv("XR_RUNTIME_JSON", (dir / "no-runtime.json").c_str(), 1);
+  }
+  ~NoXrRuntime() {
+    if (saved_)
+      setenv("XR_RUNTIME_JSON", saved_->c_str(), 1);
+    else
+      unsetenv("XR_RUNTIME_JSON");
+  }
+  NoXrRuntime(const NoXrRuntime&) = delete;
+  NoXrRuntime& operator=(const NoXrRuntime&) = delete;
+
+ private:
+  std::optional<std::string> saved_;
+};
+
 TEST_F(DesktopTest, MainJobOpensTheWindowWhenADisplayExists) {
   if (!onPath("xdotool")) GTEST_SKIP() << "xdotool is not installed";
+  NoXrRuntime noXr(dir);
   Child app = spawn({THINVOL_BINARY}, dir / "stdout.txt", dir / "stderr.txt", dir);
   EXPECT_TRUE(xdo("search --sync --name '^thinvol$'")) << slurp(dir / "stderr.txt");
   kill(app.pid, SIGTERM);
@@ -116,6 +140,7 @@ TEST_F(DesktopTest, MainJobRendersHeadlessWithoutADisplay) {
   std::string saved = std::getenv("DISPLAY") ? std::getenv("DISPLAY") : "";
   unsetenv("DISPLAY");
   unsetenv("WAYLAND_DISPLAY");
+  NoXrRuntime noXr(dir);
   Child app = spawn({THINVOL_BINARY}, dir / "stdout.txt", dir / "stderr.txt", dir);
   int code = app.wait(std::chrono::seconds(120));
   setenv("DISPLAY", saved.c_str(), 1);

@@ -161,6 +161,17 @@ TEST_F(XrSimulated, SessionIsSavedAndContinued) {
   EXPECT_NE(both.err.find("error: --session"), std::string::npos) << both.err;
 }
 
+// `thinvol` with no arguments starts the XR session when a runtime answers
+// (the main job's first choice); SIGTERM ends it cleanly with exit 0.
+TEST_F(XrSimulated, MainJobStartsTheXrSessionWhenARuntimeAnswers) {
+  SKIP_WITHOUT_MONADO();
+  XrRun r = run(xrEnvironment(Driver::Simulated) + " timeout --preserve-status -s TERM 20", {});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("starting the XR session"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("xr: "), std::string::npos) << r.err;  // the session's device line
+  expectNoValidationMessages(r);
+}
+
 TEST_F(XrSimulated, NoRuntimeIsOneLineAndExitCode3) {
   XrRun r = run("XR_RUNTIME_JSON=" + quote((dir / "none.json").string()),
                 {"xr", "--demo", "scroll", "--frames", "1"});
