@@ -38,6 +38,7 @@ find_package(Vulkan REQUIRED)
 add_subdirectory(scene)
 add_subdirectory(renderer)
 add_subdirectory(interaction)
+add_subdirectory(bench)
 add_subdirectory(xr_app)
 
 if(THINVOL_BUILD_TESTS)

@@ -22,36 +22,12 @@ layout(set = 0, binding = 2, std430) readonly buffer FaceNormals { vec4 faceNorm
 
 layout(location = 0) out vec4 outColor;  // premultiplied rgba
 
-vec3 anyPerpendicular(vec3 n) {
-  vec3 axis = abs(n.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
-  return normalize(axis - dot(axis, n) * n);
-}
+// C_p with the fallbacks of spec §2, in frames.glsl (shared with the bench's
+// frame probe); a fold falls back to the curved face normal by gl_PrimitiveID.
+vec3 foldFaceNormal() { return faceNormals[gl_PrimitiveID].xyz; }
+#include "frames.glsl"
 
-// C_p: the interpolated vertex bases, re-orthonormalised (n first, then x,
-// y = n × x), with the fallbacks of spec §2 (interpolateFrame in Frames.cpp).
-mat3 interpolatedFrame() {
-  vec3 fn;
-  float ln = length(vN);
-  if (ln > P.tol.x) {
-    fn = vN / ln;
-  } else {
-    // Normals of a sharp fold cancel: the curved triangle's own normal.
-    vec3 f = faceNormals[gl_PrimitiveID].xyz;
-    float lf = length(f);
-    fn = lf > 0.0 ? f / lf : vN0;
-  }
-  vec3 xp = vX - dot(vX, fn) * fn;
-  float lx = length(xp);
-  vec3 fx;
-  if (lx > P.tol.y) {
-    fx = xp / lx;
-  } else {
-    vec3 yp = vY - dot(vY, fn) * fn;
-    float ly = length(yp);
-    fx = ly > P.tol.y ? normalize(cross(yp / ly, fn)) : anyPerpendicular(fn);
-  }
-  return mat3(fx, cross(fn, fx), fn);
-}
+mat3 interpolatedFrame() { return interpolatedFrameOf(vX, vY, vN, vN0, P.tol.xy); }
 
 bool finite4(vec4 c) { return !any(isnan(c)) && !any(isinf(c)); }
 

@@ -48,3 +48,16 @@ if(THINVOL_CLI_TEST_SOURCES)
   gtest_discover_tests(thinvol_cli_tests DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "THINVOL_TEST_OUTPUT_DIR=${CMAKE_BINARY_DIR}/test-output")
 endif()
+
+# thinvol bench, run as a user runs it (--tiny), with the validation layer on.
+file(GLOB THINVOL_BENCH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+if(THINVOL_BENCH_TEST_SOURCES)
+  add_executable(thinvol_bench_tests ${THINVOL_BENCH_TEST_SOURCES})
+  target_include_directories(thinvol_bench_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+  target_link_libraries(thinvol_bench_tests PRIVATE thinvol_warnings GTest::gtest_main
+                                                    nlohmann_json::nlohmann_json)
+  target_compile_definitions(thinvol_bench_tests PRIVATE THINVOL_BINARY="$<TARGET_FILE:thinvol>")
+  add_dependencies(thinvol_bench_tests thinvol)
+  gtest_discover_tests(thinvol_bench_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "THINVOL_VALIDATION=1" TIMEOUT 300)
+endif()

@@ -4,7 +4,7 @@ file(GLOB THINVOL_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/
 add_library(thinvol_app STATIC ${THINVOL_APP_SOURCES})
 target_include_directories(thinvol_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(thinvol_app PUBLIC thinvol_scene thinvol_interaction thinvol_renderer CLI11::CLI11
+target_link_libraries(thinvol_app PUBLIC thinvol_scene thinvol_interaction thinvol_renderer thinvol_bench CLI11::CLI11
                                   PRIVATE thinvol_warnings nlohmann_json::nlohmann_json
                                           PkgConfig::TOMLPP)
 # The shipped settings are read from the source tree's config/ folder.

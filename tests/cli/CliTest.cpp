@@ -279,18 +279,4 @@ TEST_F(Cli, ConfigPresetsAndErrors) {
 
 }  // namespace
 
-namespace {
-
-TEST_F(Cli, BenchWritesBrushTimings) {
-  fs::path json = dir / "b.json", csv = dir / "b.csv";
-  RunResult r = run({"bench", "--quick", "--json", json.string(), "--csv", csv.string()});
-  ASSERT_EQ(r.code, 0) << r.err;
-  nlohmann::json j = nlohmann::json::parse(slurp(json));
-  ASSERT_EQ(j["brush"].size(), 3u);
-  EXPECT_EQ(j["brush"][2]["vertices"], 1000000);
-  EXPECT_GT(j["ratios"]["brush_ms_1M"].get<double>(), 0.0);
-  EXPECT_EQ(slurp(csv).rfind("vertices,ms\n10000,", 0), 0u);
-  EXPECT_EQ(run({"bench"}).code, 2);  // --json is required
-}
-
-}  // namespace
+// thinvol bench (brush timings included) is tested in tests/bench/.

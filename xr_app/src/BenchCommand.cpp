@@ -1,49 +1,53 @@
-// thinvol bench: benchmarks, measured side by side in one run. So far the
-// brush evaluation (issue 4: one evaluation over 1 M vertices < 2 ms on one
-// core); the run-time-against-error sweeps and the GPU ratios of the bench
-// issue come with the rest of the Vulkan renderer.
+// thinvol bench: run time against error, the speed ratios, the stability
+// stress test and scaling (issue 6), measured side by side in one run by the
+// bench library (bench/); this file only parses options and writes files.
 #include <cstdio>
-#include <fstream>
 #include <string>
-#include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "Commands.hpp"
-#include "interaction/Brush.hpp"
+#include "bench/Bench.hpp"
 #include "scene/AtomicFile.hpp"
 
 namespace thinvol::app {
 
 CommandRun addBenchCommand(CLI::App& app, const GlobalOptions& g) {
   struct Options {
-    bool quick = false;
+    bool quick = false, tiny = false;
+    int cases = -1, device = -1;
+    unsigned seed = 1;
     std::string json, csv;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand("bench", "Benchmarks (so far: brush evaluation time)");
-  cmd->add_flag("--quick", o->quick, "Fewer repetitions");
+  CLI::App* cmd = app.add_subcommand(
+      "bench", "Benchmarks: run time against error, speed ratios, stability stress, scaling");
+  cmd->add_flag("--quick", o->quick, "Smaller images and fewer cases (< 5 minutes on 2 cores)");
   cmd->add_option("--json", o->json, "Write the results as JSON")->required();
-  cmd->add_option("--csv", o->csv, "Also write the brush timings as CSV");
+  cmd->add_option("--csv", o->csv, "Also write the run-time-against-error sweeps as CSV");
+  cmd->add_flag("--tiny", o->tiny, "Test sizes: the smallest images and scenes (for tests)");
+  cmd->add_option("--cases", o->cases, "Stability stress cases (default 10000, --quick 1000)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", o->seed, "Seed of the stability stress test's random cases");
+  cmd->add_option("--device", o->device,
+                  "Vulkan device index (default: a discrete GPU, else integrated, else CPU)")
+      ->check(CLI::NonNegativeNumber);
   return [o, &g]() -> Result<int> {
-    const int repeats = o->quick ? 50 : 200;
-    nlohmann::json out;
-    out["device"] = "cpu (one core)";
-    out["brush"] = nlohmann::json::array();
-    std::string csv = "vertices,ms\n";
-    double ms1M = 0.0;
-    for (std::size_t n : {std::size_t(10'000), std::size_t(100'000), std::size_t(1'000'000)}) {
-      double ms = interaction::measureBrushMilliseconds(n, repeats);
-      out["brush"].push_back({{"vertices", n}, {"ms", ms}});
-      csv += std::to_string(n) + "," + std::to_string(ms) + "\n";
-      if (n == 1'000'000) ms1M = ms;
-      if (!g.quiet)
-        std::fprintf(stderr, "brush: %zu vertices: %.4f ms (median of %d)\n", n, ms, repeats);
-    }
-    out["ratios"] = {{"brush_ms_1M", ms1M}};
-    std::string text = out.dump(2) + "\n";
+    if (o->quick && o->tiny) return badInput("--tiny", "cannot be combined with --quick");
+    bench::BenchConfig c;
+    c.size = o->tiny    ? bench::BenchSize::Tiny
+             : o->quick ? bench::BenchSize::Quick
+                        : bench::BenchSize::Full;
+    c.stressCases = o->cases;
+    c.device = o->device;
+    c.seed = o->seed;
+    if (!g.quiet)
+      c.log = [](const std::string& line) { std::fprintf(stderr, "bench: %s\n", line.c_str()); };
+    auto report = bench::runBench(c);
+    if (!report) return report.error();
+    std::string text = report->json.dump(2) + "\n";
     TV_TRY(writeBytesAtomically(o->json, text.data(), text.size()));
-    if (!o->csv.empty()) TV_TRY(writeBytesAtomically(o->csv, csv.data(), csv.size()));
+    if (!o->csv.empty())
+      TV_TRY(writeBytesAtomically(o->csv, report->sweepsCsv.data(), report->sweepsCsv.size()));
+    if (!g.quiet) std::fprintf(stderr, "wrote %s\n", o->json.c_str());
     return 0;
   };
 }

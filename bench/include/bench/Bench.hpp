@@ -1,0 +1,44 @@
+// `thinvol bench` (issue 6): run time against error, the speed ratios, the
+// numerical-stability stress test and scaling, measured side by side in one
+// run on one device. The results follow the issue's JSON schema:
+//
+//   {"device", "sweeps": [{scene, mode, step_voxels, preintegrated, ess,
+//    gpu_ms, frame_ms, rmse, psnr, iou}], "ratios": {name: value},
+//    "stability": {cases, nonfinite, fallbacks: {kind: count},
+//    max_dir_err_rad}, "scaling": [...]}
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "scene/Result.hpp"
+
+namespace thinvol::bench {
+
+enum class BenchSize {
+  Full,   // every figure at the sizes of docs/performance.md
+  Quick,  // `--quick`: < 5 minutes on 2 cores on lavapipe
+  Tiny,   // `--tiny` (tests): the smallest sizes that still mean something
+};
+
+struct BenchConfig {
+  BenchSize size = BenchSize::Full;
+  int stressCases = -1;  // -1: 10^4 (full) / 1000 (quick) / 50 (tiny)
+  int device = -1;       // Vulkan device index; -1: the best available
+  unsigned seed = 1;     // of the stress test's random cases
+  // One progress line at a time (no newline); may be empty.
+  std::function<void(const std::string&)> log;
+};
+
+struct BenchReport {
+  nlohmann::json json;
+  std::string sweepsCsv;  // one row per sweep entry, the schema's keys as columns
+};
+
+// Runs everything. Without a usable Vulkan device the GPU figures are left
+// out (the report says why in "gpu_unavailable") and the CPU parts still run.
+Result<BenchReport> runBench(const BenchConfig& config);
+
+}  // namespace thinvol::bench

@@ -1,0 +1,88 @@
+// runBench: the parts of the bench in one run on one device, in the order
+// that keeps each part's GPU state its own (each uploads its own scene).
+#include <chrono>
+#include <cstdio>
+
+#include "BenchContext.hpp"
+#include "interaction/Brush.hpp"
+
+namespace thinvol::bench {
+
+namespace {
+
+// The brush evaluation (issue 4: < 2 ms over 1 M vertices on one core).
+void runBrush(BenchContext& ctx, nlohmann::json& out) {
+  const int repeats = ctx.config.size == BenchSize::Full    ? 200
+                      : ctx.config.size == BenchSize::Quick ? 50
+                                                            : 10;
+  out["brush"] = nlohmann::json::array();
+  const std::size_t sizes[] = {10'000, 100'000, 1'000'000};
+  for (std::size_t n : sizes) {
+    double ms = interaction::measureBrushMilliseconds(n, repeats);
+    out["brush"].push_back({{"vertices", n}, {"ms", ms}});
+    if (n == 1'000'000) out["ratios"]["brush_ms_1M"] = ms;
+    char line[120];
+    std::snprintf(line, sizeof line, "brush: %zu vertices: %.4f ms (median of %d)", n, ms, repeats);
+    ctx.log(line);
+  }
+}
+
+}  // namespace
+
+Result<BenchReport> runBench(const BenchConfig& config) {
+  BenchContext ctx;
+  ctx.config = config;
+  ctx.sizes = sizesFor(config);
+  BenchReport report;
+  nlohmann::json& out = report.json;
+  out["ratios"] = nlohmann::json::object();
+  const char* sizeName = config.size == BenchSize::Full    ? "full"
+                         : config.size == BenchSize::Quick ? "quick"
+                                                           : "tiny";
+  out["size"] = sizeName;
+  auto start = std::chrono::steady_clock::now();
+
+  gpu::RendererOptions ro;
+  ro.device.deviceIndex = config.device;
+  auto renderer = gpu::Renderer::create(ro);
+  std::unique_ptr<gpu::Renderer> owner;
+  if (renderer) {
+    owner = std::move(*renderer);
+    ctx.gpu = owner.get();
+    out["device"] = owner->deviceName();
+  } else {
+    // A wrong --device is the user's error; no device at all leaves the CPU parts.
+    if (renderer.error().code != ErrorCode::Unsupported) return renderer.error();
+    out["device"] = "none";
+    out["gpu_unavailable"] = renderer.error().message();
+    ctx.log("no Vulkan device (" + renderer.error().message() + "): CPU parts only");
+  }
+  auto phase = [&](const char* name, auto&& run) -> Result<void> {
+    auto t0 = std::chrono::steady_clock::now();
+    ctx.log(std::string(name) + " ...");
+    TV_TRY(run());
+    double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out["seconds"][name] = s;
+    char line[80];
+    std::snprintf(line, sizeof line, "%s: %.1f s", name, s);
+    ctx.log(line);
+    return {};
+  };
+  TV_TRY(phase("sweeps", [&] { return runSweeps(ctx, out, report.sweepsCsv); }));
+  TV_TRY(phase("thin_over_plain", [&] { return runPlainRatio(ctx, out); }));
+  TV_TRY(phase("stability", [&] { return runStability(ctx, out); }));
+  TV_TRY(phase("scaling", [&] { return runScaling(ctx, out); }));
+  TV_TRY(phase("brush", [&]() -> Result<void> {
+    runBrush(ctx, out);
+    return {};
+  }));
+  if (ctx.gpu) {
+    out["validation"] = {{"warnings", ctx.gpu->instance().warningCount()},
+                         {"errors", ctx.gpu->instance().errorCount()}};
+  }
+  out["seconds"]["total"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return report;
+}
+
+}  // namespace thinvol::bench

@@ -1,0 +1,78 @@
+// thin_over_plain (issue 6 item 2): the thin pass against a plain ray-cast
+// taking the same samples per pixel. The scene is a flat sheet (M_curv =
+// M_flat moved into the volume, so every C_p is the identity and r = r̄) in
+// the synthetic sheet volume, seen along -z by an orthographic camera that
+// frames it exactly. The plain ray-cast is the classical pass with the same
+// camera, no surface, cropped to the slab [z_c - front, z_c + back] over the
+// sheet's footprint: every ray marches the same segment with the same step,
+// n = ⌈(front + back)/h⌉ samples, as the thin pass's rays do. What remains
+// in the ratio is the thin pass's own cost: rasterising M_flat, the
+// per-fragment frame and ray transform, against the classical pass's
+// full-screen triangle and box clipping.
+#include <cstdio>
+
+#include "BenchContext.hpp"
+#include "scene/Shell.hpp"
+
+namespace thinvol::bench {
+
+Result<void> runPlainRatio(BenchContext& ctx, nlohmann::json& out) {
+  if (!ctx.gpu) return {};
+  const glm::ivec3 dims(128, 128, 64);
+  Volume volume = syntheticSheetVolume(dims);
+  const double zc = 0.5 * (dims.z - 1), half = 4.0;  // slab: 8 voxels
+  const double x0 = 2.0, y0 = 2.0, w = dims.x - 5.0, h = dims.y - 5.0;
+  MeshPair mesh =
+      gridSheet(32, 32, w, h, [&](double u, double v) { return glm::dvec3(x0 + u, y0 + v, zc); });
+  Shell shell = Shell::build(mesh, half, half);
+  TV_TRY(ctx.gpu->setVolume(volume));
+  TV_TRY(ctx.gpu->setShell(shell));
+
+  const int side = ctx.sizes.table1Side;
+  glm::dvec3 lo, hi;
+  shell.flatBounds(lo, hi);
+  Camera thinCam = Camera::fit(lo, hi, side, Camera::fitHeight(lo, hi, side));
+  Camera plainCam = thinCam;
+  plainCam.target = glm::dvec3(x0 + 0.5 * w, y0 + 0.5 * h, zc);
+  plainCam.eye = plainCam.target + glm::dvec3(0.0, 0.0, 100.0);
+
+  nlohmann::json detail = nlohmann::json::object();
+  for (RenderMode mode : {RenderMode::Dvr, RenderMode::Mip}) {
+    RenderParams p;
+    p.mode = mode;
+    p.tfMin = 40.0;
+    p.tfMax = 400.0;  // mostly translucent: no early termination in either pass
+    p.stepVoxels = 0.5;
+    auto thin =
+        timeRender([&](gpu::GpuRenderStats* s) { return ctx.gpu->renderThin(thinCam, p, s); },
+                   ctx.sizes.warmup, ctx.sizes.repeats);
+    if (!thin) return thin.error();
+    RenderParams pc = p;
+    pc.drawSurface = false;
+    pc.crop = Box{{x0, y0, zc - half}, {x0 + w, y0 + h, zc + half}};
+    auto plain = timeRender(
+        [&](gpu::GpuRenderStats* s) { return ctx.gpu->renderClassical(plainCam, pc, s); },
+        ctx.sizes.warmup, ctx.sizes.repeats);
+    if (!plain) return plain.error();
+    double rmse = compareImages(thin->image, plain->image).rmse;
+    double ratio = thin->gpuMs / plain->gpuMs;
+    std::string m(toString(mode));
+    detail[m] = {{"thin_gpu_ms", thin->gpuMs},
+                 {"plain_gpu_ms", plain->gpuMs},
+                 {"thin_frame_ms", thin->frameMs},
+                 {"plain_frame_ms", plain->frameMs},
+                 {"ratio", ratio},
+                 {"image_rmse", rmse},
+                 {"width", thinCam.width},
+                 {"height", thinCam.height}};
+    char line[160];
+    std::snprintf(line, sizeof line, "thin_over_plain %s: thin %.2f ms, plain %.2f ms, ratio %.3f",
+                  m.c_str(), thin->gpuMs, plain->gpuMs, ratio);
+    ctx.log(line);
+    if (mode == RenderMode::Dvr) out["ratios"]["thin_over_plain"] = ratio;
+  }
+  out["thin_over_plain_detail"] = detail;
+  return {};
+}
+
+}  // namespace thinvol::bench

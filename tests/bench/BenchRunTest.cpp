@@ -1,0 +1,96 @@
+// `thinvol bench --tiny` as a user runs it: the JSON follows issue 6's
+// schema, the stress test finds no non-finite value, errors fall as the step
+// shrinks, and the run leaves no validation message.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include <nlohmann/json.hpp>
+
+#include "CliTestUtil.hpp"
+
+namespace thinvol::test {
+namespace {
+
+class BenchRun : public CliFixture {};
+
+TEST_F(BenchRun, TinyRunFollowsTheSchema) {
+  fs::path json = dir / "bench.json", csv = dir / "bench.csv";
+  RunResult r =
+      run({"bench", "--tiny", "--cases", "50", "--json", json.string(), "--csv", csv.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  // Progress on stderr, one line per step, nothing on stdout.
+  EXPECT_NE(r.err.find("bench: stability: 50 cases"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  auto d = nlohmann::json::parse(slurp(json));
+  for (const char* key : {"device", "sweeps", "ratios", "stability", "scaling"})
+    ASSERT_TRUE(d.contains(key)) << key;
+  ASSERT_TRUE(d["device"].is_string());
+
+  const auto& st = d["stability"];
+  for (const char* key : {"cases", "nonfinite", "fallbacks", "max_dir_err_rad"})
+    ASSERT_TRUE(st.contains(key)) << key;
+  EXPECT_EQ(st["cases"], 50);
+  EXPECT_EQ(st["nonfinite"], 0) << st.dump(2);
+  // The cases exercise the fallbacks of spec §2's robustness policy.
+  EXPECT_GT(st["fallbacks"]["zero_area_face"].get<int>(), 0);
+  EXPECT_GT(st["fallbacks"]["collinear_ring"].get<int>(), 0);
+
+  if (d["device"] == "none") GTEST_SKIP() << "no Vulkan device: " << d["gpu_unavailable"];
+  EXPECT_EQ(d["validation"]["warnings"], 0);
+  EXPECT_EQ(d["validation"]["errors"], 0);
+  // float32 frames of the GPU against the double reference.
+  EXPECT_EQ(st["probe_samples"], 50 * 8);
+  EXPECT_LT(st["max_dir_err_rad"].get<double>(), 1e-3);
+
+  ASSERT_FALSE(d["sweeps"].empty());
+  double rmseCoarse = -1.0, rmseFine = -1.0;
+  for (const auto& row : d["sweeps"]) {
+    for (const char* key : {"scene", "mode", "step_voxels", "preintegrated", "ess", "gpu_ms",
+                            "frame_ms", "rmse", "psnr", "iou"})
+      ASSERT_TRUE(row.contains(key)) << key << " in " << row.dump();
+    EXPECT_GT(row["gpu_ms"].get<double>(), 0.0);
+    EXPECT_GE(row["frame_ms"].get<double>(), row["gpu_ms"].get<double>() * 0.5);
+    EXPECT_GE(row["iou"].get<double>(), 0.0);
+    EXPECT_LE(row["iou"].get<double>(), 1.0);
+    if (row["scene"] == "scroll" && row["mode"] == "dvr" && row["preintegrated"] == false &&
+        row["ess"] == false) {
+      if (row["step_voxels"] == 2.0) rmseCoarse = row["rmse"];
+      if (row["step_voxels"] == 0.125) rmseFine = row["rmse"];
+    }
+  }
+  ASSERT_GE(rmseCoarse, 0.0);
+  ASSERT_GE(rmseFine, 0.0);
+  EXPECT_LT(rmseFine, rmseCoarse);
+  // The dvr truth of the scroll is readable at the finest step.
+  EXPECT_TRUE(d["ratios"].contains("thin_over_plain"));
+  EXPECT_GT(d["ratios"]["thin_over_plain"].get<double>(), 0.0);
+  // Same samples per pixel: the thin pass over a flat sheet is the plain ray-cast's image.
+  EXPECT_LT(d["thin_over_plain_detail"]["dvr"]["image_rmse"].get<double>(), 1.0);
+  EXPECT_FALSE(d["scaling"].empty());
+
+  // The brush evaluation (issue 4) over 10 k, 100 k and 1 M vertices.
+  ASSERT_EQ(d["brush"].size(), 3u);
+  EXPECT_EQ(d["brush"][2]["vertices"], 1000000);
+  EXPECT_GT(d["ratios"]["brush_ms_1M"].get<double>(), 0.0);
+
+  // The CSV has the schema's columns and one row per sweep entry.
+  std::string text = slurp(csv);
+  EXPECT_EQ(
+      text.rfind("scene,mode,step_voxels,preintegrated,ess,gpu_ms,frame_ms,rmse,psnr,iou\n", 0),
+      0u);
+  EXPECT_EQ(std::size_t(std::count(text.begin(), text.end(), '\n')), d["sweeps"].size() + 1);
+}
+
+TEST_F(BenchRun, JsonIsRequired) {
+  EXPECT_EQ(run({"bench", "--tiny"}).code, 2);
+}
+
+TEST_F(BenchRun, QuickAndTinyTogetherIsAnError) {
+  RunResult r = run({"bench", "--quick", "--tiny", "--json", (dir / "b.json").string()});
+  expectOneErrorLine(r, "--tiny", "cannot be combined");
+  EXPECT_FALSE(fs::exists(dir / "b.json"));
+}
+
+}  // namespace
+}  // namespace thinvol::test
