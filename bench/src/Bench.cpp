@@ -70,12 +70,28 @@ Result<BenchReport> runBench(const BenchConfig& config) {
   };
   TV_TRY(phase("sweeps", [&] { return runSweeps(ctx, out, report.sweepsCsv); }));
   TV_TRY(phase("thin_over_plain", [&] { return runPlainRatio(ctx, out); }));
+  TV_TRY(phase("ess_context", [&] { return runContextEss(ctx, out); }));
   TV_TRY(phase("stability", [&] { return runStability(ctx, out); }));
   TV_TRY(phase("scaling", [&] { return runScaling(ctx, out); }));
   TV_TRY(phase("brush", [&]() -> Result<void> {
     runBrush(ctx, out);
     return {};
   }));
+  // The ratios this build cannot measure, each with the reason.
+  const std::pair<const char*, const char*> missing[] = {
+      {"ess_speedup_context",
+       "empty-space skipping is not in this build: the renderer does not read "
+       "RenderParams::emptySpaceSkipping yet (ess_context_detail has the times)"},
+      {"preintegration_step_gain",
+       ctx.gpu ? "pre-integration changes no image in this build (RenderParams::preintegrated "
+                 "is not read by the renderer yet)"
+               : "no Vulkan device"},
+      {"multiview_over_two_pass", "no multiview stereo pass in this build"},
+      {"unchanged_frame_renders", "no desktop loop with a render counter in this build"},
+      {"thin_over_plain", "no Vulkan device"},
+  };
+  for (const auto& [name, why] : missing)
+    if (!out["ratios"].contains(name)) out["ratios_not_measured"][name] = why;
   if (ctx.gpu) {
     out["validation"] = {{"warnings", ctx.gpu->instance().warningCount()},
                          {"errors", ctx.gpu->instance().errorCount()}};

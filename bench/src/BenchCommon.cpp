@@ -29,14 +29,14 @@ BenchSizes sizesFor(const BenchConfig& config) {
       break;
     case BenchSize::Quick:
       // Two phantoms (the two with writing), ESS on only at 0.5 voxel, no
-      // coarse pre-integrated steps; scaling with 3 timed renders per point.
+      // coarse pre-integrated steps; scaling with 5 timed renders per point.
       s.phantoms = {"scroll", "papyrus"};
       s.sweepPixels = 64 * 64;
       s.essEveryStep = false;
       s.preintegratedExtraSteps = false;
       s.warmup = 1;
       s.repeats = 10;
-      s.scalingRepeats = 3;
+      s.scalingRepeats = 5;
       s.stressCases = 1'000;
       s.imageSides = {256, 512, 1024};
       s.volumeSides = {64, 128};
@@ -94,6 +94,32 @@ Result<Timing> timeRender(const GpuRender& render, int warmup, int repeats) {
   t.gpuMs = gpu.empty() ? -1.0 : median(gpu);
   t.frameMs = median(wall);
   return t;
+}
+
+Result<std::pair<Timing, Timing>> timeRenderPair(const GpuRender& a, const GpuRender& b, int warmup,
+                                                 int repeats) {
+  CHECK(repeats > 0);
+  // Alternating a, b, a, b, ...: both see the same machine load and caches,
+  // so that their ratio is as fair as one run can make it.
+  std::vector<double> gpu[2], wall[2];
+  Timing t[2];
+  for (int i = 0; i < warmup + repeats; ++i)
+    for (int k = 0; k < 2; ++k) {
+      gpu::GpuRenderStats stats;
+      auto t0 = std::chrono::steady_clock::now();
+      auto image = (k == 0 ? a : b)(&stats);
+      auto t1 = std::chrono::steady_clock::now();
+      if (!image) return image.error();
+      if (i < warmup) continue;
+      if (stats.gpuMs >= 0.0) gpu[k].push_back(stats.gpuMs);
+      wall[k].push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      if (i + 1 == warmup + repeats) t[k].image = std::move(*image);
+    }
+  for (int k = 0; k < 2; ++k) {
+    t[k].gpuMs = gpu[k].empty() ? -1.0 : median(gpu[k]);
+    t[k].frameMs = median(wall[k]);
+  }
+  return std::pair<Timing, Timing>(std::move(t[0]), std::move(t[1]));
 }
 
 nlohmann::json psnrOf(double rmse) {

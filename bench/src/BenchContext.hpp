@@ -58,6 +58,9 @@ struct Timing {
 };
 using GpuRender = std::function<Result<ImageRGBA>(gpu::GpuRenderStats*)>;
 Result<Timing> timeRender(const GpuRender& render, int warmup, int repeats);
+// Two renders timed alternately (for a ratio measured side by side).
+Result<std::pair<Timing, Timing>> timeRenderPair(const GpuRender& a, const GpuRender& b, int warmup,
+                                                 int repeats);
 
 double median(std::vector<double> v);
 
@@ -91,6 +94,7 @@ double renderIou(const ImageRGBA& image, const ImageGray8& truth);
 // Parts of the bench (each fills its own key of the report).
 Result<void> runSweeps(BenchContext& ctx, nlohmann::json& out, std::string& csv);
 Result<void> runPlainRatio(BenchContext& ctx, nlohmann::json& out);
+Result<void> runContextEss(BenchContext& ctx, nlohmann::json& out);
 Result<void> runStability(BenchContext& ctx, nlohmann::json& out);
 Result<void> runScaling(BenchContext& ctx, nlohmann::json& out);
 

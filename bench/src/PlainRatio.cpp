@@ -43,17 +43,16 @@ Result<void> runPlainRatio(BenchContext& ctx, nlohmann::json& out) {
     p.tfMin = 40.0;
     p.tfMax = 400.0;  // mostly translucent: no early termination in either pass
     p.stepVoxels = 0.5;
-    auto thin =
-        timeRender([&](gpu::GpuRenderStats* s) { return ctx.gpu->renderThin(thinCam, p, s); },
-                   ctx.sizes.warmup, ctx.sizes.repeats);
-    if (!thin) return thin.error();
     RenderParams pc = p;
     pc.drawSurface = false;
     pc.crop = Box{{x0, y0, zc - half}, {x0 + w, y0 + h, zc + half}};
-    auto plain = timeRender(
+    auto pair = timeRenderPair(
+        [&](gpu::GpuRenderStats* s) { return ctx.gpu->renderThin(thinCam, p, s); },
         [&](gpu::GpuRenderStats* s) { return ctx.gpu->renderClassical(plainCam, pc, s); },
         ctx.sizes.warmup, ctx.sizes.repeats);
-    if (!plain) return plain.error();
+    if (!pair) return pair.error();
+    const Timing* thin = &pair->first;
+    const Timing* plain = &pair->second;
     double rmse = compareImages(thin->image, plain->image).rmse;
     double ratio = thin->gpuMs / plain->gpuMs;
     std::string m(toString(mode));
