@@ -22,53 +22,65 @@ Result<void> runPlainRatio(BenchContext& ctx, nlohmann::json& out) {
   Volume volume = syntheticSheetVolume(dims);
   const double zc = 0.5 * (dims.z - 1), half = 4.0;  // slab: 8 voxels
   const double x0 = 2.0, y0 = 2.0, w = dims.x - 5.0, h = dims.y - 5.0;
-  MeshPair mesh =
-      gridSheet(32, 32, w, h, [&](double u, double v) { return glm::dvec3(x0 + u, y0 + v, zc); });
-  Shell shell = Shell::build(mesh, half, half);
   TV_TRY(ctx.gpu->setVolume(volume));
-  TV_TRY(ctx.gpu->setShell(shell));
-
   const int side = ctx.sizes.table1Side;
-  glm::dvec3 lo, hi;
-  shell.flatBounds(lo, hi);
-  Camera thinCam = Camera::fit(lo, hi, side, Camera::fitHeight(lo, hi, side));
-  Camera plainCam = thinCam;
-  plainCam.target = glm::dvec3(x0 + 0.5 * w, y0 + 0.5 * h, zc);
-  plainCam.eye = plainCam.target + glm::dvec3(0.0, 0.0, 100.0);
 
-  nlohmann::json detail = nlohmann::json::object();
-  for (RenderMode mode : {RenderMode::Dvr, RenderMode::Mip}) {
-    RenderParams p;
-    p.mode = mode;
-    p.tfMin = 40.0;
-    p.tfMax = 400.0;  // mostly translucent: no early termination in either pass
-    p.stepVoxels = 0.5;
-    RenderParams pc = p;
-    pc.drawSurface = false;
-    pc.crop = Box{{x0, y0, zc - half}, {x0 + w, y0 + h, zc + half}};
-    auto pair = timeRenderPair(
-        [&](gpu::GpuRenderStats* s) { return ctx.gpu->renderThin(thinCam, p, s); },
-        [&](gpu::GpuRenderStats* s) { return ctx.gpu->renderClassical(plainCam, pc, s); },
-        ctx.sizes.warmup, ctx.sizes.repeats);
-    if (!pair) return pair.error();
-    const Timing* thin = &pair->first;
-    const Timing* plain = &pair->second;
-    double rmse = compareImages(thin->image, plain->image).rmse;
-    double ratio = thin->gpuMs / plain->gpuMs;
-    std::string m(toString(mode));
-    detail[m] = {{"thin_gpu_ms", thin->gpuMs},
-                 {"plain_gpu_ms", plain->gpuMs},
-                 {"thin_frame_ms", thin->frameMs},
-                 {"plain_frame_ms", plain->frameMs},
-                 {"ratio", ratio},
-                 {"image_rmse", rmse},
-                 {"width", thinCam.width},
-                 {"height", thinCam.height}};
-    char line[160];
-    std::snprintf(line, sizeof line, "thin_over_plain %s: thin %.2f ms, plain %.2f ms, ratio %.3f",
-                  m.c_str(), thin->gpuMs, plain->gpuMs, ratio);
-    ctx.log(line);
-    if (mode == RenderMode::Dvr) out["ratios"]["thin_over_plain"] = ratio;
+  nlohmann::json detail = nlohmann::json::array();
+  // The headline: dvr, 64 samples per pixel (the paper's Table 1 uses 30-80),
+  // a 32 x 32-cell sheet (2048 faces). The other rows show where the cost is:
+  // fewer samples, and a 2-face sheet (no rasterisation cost to speak of).
+  for (int cells : {32, 1}) {
+    MeshPair mesh = gridSheet(cells, cells, w, h,
+                              [&](double u, double v) { return glm::dvec3(x0 + u, y0 + v, zc); });
+    Shell shell = Shell::build(mesh, half, half);
+    TV_TRY(ctx.gpu->setShell(shell));
+    glm::dvec3 lo, hi;
+    shell.flatBounds(lo, hi);
+    Camera thinCam = Camera::fit(lo, hi, side, Camera::fitHeight(lo, hi, side));
+    Camera plainCam = thinCam;
+    plainCam.target = glm::dvec3(x0 + 0.5 * w, y0 + 0.5 * h, zc);
+    plainCam.eye = plainCam.target + glm::dvec3(0.0, 0.0, 100.0);
+    for (double step : {0.125, 0.5})
+      for (RenderMode mode : {RenderMode::Dvr, RenderMode::Mip}) {
+        RenderParams p;
+        p.mode = mode;
+        p.tfMin = 40.0;
+        p.tfMax = 2000.0;  // translucent: no early termination in either pass
+        p.stepVoxels = step;
+        RenderParams pc = p;
+        pc.drawSurface = false;
+        pc.crop = Box{{x0, y0, zc - half}, {x0 + w, y0 + h, zc + half}};
+        auto pair = timeRenderPair(
+            [&](gpu::GpuRenderStats* s) { return ctx.gpu->renderThin(thinCam, p, s); },
+            [&](gpu::GpuRenderStats* s) { return ctx.gpu->renderClassical(plainCam, pc, s); },
+            ctx.sizes.warmup, ctx.sizes.repeats);
+        if (!pair) return pair.error();
+        const Timing& thin = pair->first;
+        const Timing& plain = pair->second;
+        double rmse = compareImages(thin.image, plain.image).rmse;
+        double ratio = thin.gpuMs / plain.gpuMs;
+        std::string m(toString(mode));
+        const double samples = 2.0 * half / step;
+        detail.push_back({{"mode", m},
+                          {"faces", shell.mesh.faces.size()},
+                          {"samples_per_pixel", samples},
+                          {"thin_gpu_ms", thin.gpuMs},
+                          {"plain_gpu_ms", plain.gpuMs},
+                          {"thin_frame_ms", thin.frameMs},
+                          {"plain_frame_ms", plain.frameMs},
+                          {"ratio", ratio},
+                          {"image_rmse", rmse},
+                          {"width", thinCam.width},
+                          {"height", thinCam.height}});
+        char line[200];
+        std::snprintf(line, sizeof line,
+                      "thin_over_plain %s, %zu faces, %g samples: thin %.2f ms, plain %.2f ms, "
+                      "ratio %.3f",
+                      m.c_str(), shell.mesh.faces.size(), samples, thin.gpuMs, plain.gpuMs, ratio);
+        ctx.log(line);
+        if (mode == RenderMode::Dvr && cells == 32 && step == 0.125)
+          out["ratios"]["thin_over_plain"] = ratio;
+      }
   }
   out["thin_over_plain_detail"] = detail;
   return {};

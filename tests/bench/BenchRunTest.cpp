@@ -66,7 +66,9 @@ TEST_F(BenchRun, TinyRunFollowsTheSchema) {
   EXPECT_TRUE(d["ratios"].contains("thin_over_plain"));
   EXPECT_GT(d["ratios"]["thin_over_plain"].get<double>(), 0.0);
   // Same samples per pixel: the thin pass over a flat sheet is the plain ray-cast's image.
-  EXPECT_LT(d["thin_over_plain_detail"]["dvr"]["image_rmse"].get<double>(), 1.0);
+  ASSERT_FALSE(d["thin_over_plain_detail"].empty());
+  for (const auto& row : d["thin_over_plain_detail"])
+    EXPECT_LT(row["image_rmse"].get<double>(), 1.0) << row.dump();
   EXPECT_FALSE(d["scaling"].empty());
 
   // The brush evaluation (issue 4) over 10 k, 100 k and 1 M vertices.
