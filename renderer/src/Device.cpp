@@ -33,13 +33,16 @@ std::vector<VkPhysicalDevice> enumerate(VkInstance instance) {
   return devices;
 }
 
-int graphicsQueueFamily(VkPhysicalDevice pd) {
+using QueueFamilyFilter = std::function<bool(VkPhysicalDevice, std::uint32_t)>;
+
+int graphicsQueueFamily(VkPhysicalDevice pd, const QueueFamilyFilter& filter = {}) {
   std::uint32_t n = 0;
   vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, nullptr);
   std::vector<VkQueueFamilyProperties> families(n);
   vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, families.data());
   for (std::uint32_t i = 0; i < n; ++i)
-    if (families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) return int(i);
+    if ((families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) && (!filter || filter(pd, i)))
+      return int(i);
   return -1;
 }
 
@@ -95,6 +98,10 @@ Result<std::unique_ptr<Device>> Device::create(const Instance& instance,
                                                const DeviceOptions& options) {
   auto devices = enumerate(instance.handle());
   auto infos = listPhysicalDevices(instance.handle());
+  if (options.queueFamilyFilter)
+    for (auto& info : infos)
+      info.usable =
+          info.usable && graphicsQueueFamily(devices[info.index], options.queueFamilyFilter) >= 0;
   int chosen = -1;
   if (options.deviceIndex >= 0) {
     if (options.deviceIndex >= int(infos.size()))
@@ -104,7 +111,8 @@ Result<std::unique_ptr<Device>> Device::create(const Instance& instance,
     if (!infos[options.deviceIndex].usable)
       return badInput("--device", "device " + std::to_string(options.deviceIndex) + " (" +
                                       infos[options.deviceIndex].name +
-                                      ") lacks Vulkan 1.2, a graphics queue or geometryShader");
+                                      ") lacks Vulkan 1.2, a graphics queue (that can present, for "
+                                      "a window) or geometryShader");
     chosen = options.deviceIndex;
   } else {
     for (const auto& info : infos)
@@ -117,7 +125,7 @@ Result<std::unique_ptr<Device>> Device::create(const Instance& instance,
   dev->physical_ = devices[chosen];
   vkGetPhysicalDeviceProperties(dev->physical_, &dev->properties_);
   vkGetPhysicalDeviceMemoryProperties(dev->physical_, &dev->memory_);
-  dev->queueFamily_ = std::uint32_t(graphicsQueueFamily(dev->physical_));
+  dev->queueFamily_ = std::uint32_t(graphicsQueueFamily(dev->physical_, options.queueFamilyFilter));
   {
     std::uint32_t n = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(dev->physical_, &n, nullptr);
@@ -139,7 +147,22 @@ Result<std::unique_ptr<Device>> Device::create(const Instance& instance,
   // needs the Geometry capability, i.e. this feature.
   VkPhysicalDeviceFeatures features{};
   features.geometryShader = VK_TRUE;
+  // Multiview (core and mandatory since Vulkan 1.1): both eyes of a stereo
+  // frame in one render pass, the shaders picking their view by gl_ViewIndex.
+  VkPhysicalDeviceVulkan11Features supported11{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
+  VkPhysicalDeviceFeatures2 supported{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+  supported.pNext = &supported11;
+  vkGetPhysicalDeviceFeatures2(dev->physical_, &supported);
+  CHECK_MSG(supported11.multiview == VK_TRUE, "multiview is mandatory in Vulkan 1.1");
+  VkPhysicalDeviceVulkan11Features features11{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
+  features11.multiview = VK_TRUE;
+  // The classical pass's geometry stage under multiview (else its stereo
+  // frames take one render pass per eye; ClassicalPass asks the same).
+  features11.multiviewGeometryShader = supported11.multiviewGeometryShader;
   VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+  info.pNext = &features11;
   info.queueCreateInfoCount = 1;
   info.pQueueCreateInfos = &queueInfo;
   info.enabledExtensionCount = std::uint32_t(extensions.size());
