@@ -65,17 +65,17 @@ def tables(data):
                                                fmt(m[0]["iou"], 2)) if m else "")
             out.append("| %s | %s | %s | %s |" % (k[0], k[1], fmt(k[2]), " | ".join(cells)))
         ess = [r for r in rows if r["ess"]]
-        if ess:
-            out.append("\nESS on against off (GPU ms), same step:\n")
-            out.append("| scene | mode | pre | step | off | on |")
-            out.append("|---|---|---|---|---|---|")
-            for r in ess:
-                m = [o for o in rows if not o["ess"] and all(
-                    o[x] == r[x] for x in ("scene", "mode", "preintegrated", "step_voxels"))]
-                if m:
-                    out.append("| %s | %s | %s | %g | %s | %s |" % (
-                        r["scene"], r["mode"], fmt(r["preintegrated"]), r["step_voxels"],
-                        fmt(m[0]["gpu_ms"]), fmt(r["gpu_ms"])))
+        ratios = []
+        for r in ess:
+            m = [o for o in rows if not o["ess"] and all(
+                o[x] == r[x] for x in ("scene", "mode", "preintegrated", "step_voxels"))]
+            if m and r["gpu_ms"] > 0:
+                ratios.append(m[0]["gpu_ms"] / r["gpu_ms"])
+        if ratios:
+            ratios.sort()
+            out.append("\nESS off / on GPU time over the %d sweep pairs: median %.2f, "
+                       "range %.2f to %.2f.\n" % (len(ratios), ratios[len(ratios) // 2],
+                                                  ratios[0], ratios[-1]))
     out.append("\nRatios:\n")
     out.append("| ratio | value |")
     out.append("|---|---|")

@@ -70,6 +70,7 @@ Result<BenchReport> runBench(const BenchConfig& config) {
   };
   TV_TRY(phase("sweeps", [&] { return runSweeps(ctx, out, report.sweepsCsv); }));
   TV_TRY(phase("thin_over_plain", [&] { return runPlainRatio(ctx, out); }));
+  TV_TRY(phase("views", [&] { return runViewsRatios(ctx, out); }));
   TV_TRY(phase("ess_context", [&] { return runContextEss(ctx, out); }));
   TV_TRY(phase("stability", [&] { return runStability(ctx, out); }));
   TV_TRY(phase("scaling", [&] { return runScaling(ctx, out); }));
@@ -86,8 +87,8 @@ Result<BenchReport> runBench(const BenchConfig& config) {
        ctx.gpu ? "pre-integration changes no image in this build (RenderParams::preintegrated "
                  "is not read by the renderer yet)"
                : "no Vulkan device"},
-      {"multiview_over_two_pass", "no multiview stereo pass in this build"},
-      {"unchanged_frame_renders", "no desktop loop with a render counter in this build"},
+      {"multiview_over_two_pass", "no Vulkan device"},
+      {"unchanged_frame_renders", "no Vulkan device"},
       {"thin_over_plain", "no Vulkan device"},
   };
   for (const auto& [name, why] : missing)

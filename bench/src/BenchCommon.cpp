@@ -76,12 +76,14 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-Result<Timing> timeRender(const GpuRender& render, int warmup, int repeats) {
+Result<Timing> timeRender(gpu::Renderer& renderer, const GpuRender& render, int warmup,
+                          int repeats) {
   CHECK(repeats > 0);
   Timing t;
   std::vector<double> gpu, wall;
   for (int i = 0; i < warmup + repeats; ++i) {
     gpu::GpuRenderStats stats;
+    renderer.invalidate();
     auto t0 = std::chrono::steady_clock::now();
     auto image = render(&stats);
     auto t1 = std::chrono::steady_clock::now();
@@ -96,8 +98,8 @@ Result<Timing> timeRender(const GpuRender& render, int warmup, int repeats) {
   return t;
 }
 
-Result<std::pair<Timing, Timing>> timeRenderPair(const GpuRender& a, const GpuRender& b, int warmup,
-                                                 int repeats) {
+Result<std::pair<Timing, Timing>> timeRenderPair(gpu::Renderer& renderer, const GpuRender& a,
+                                                 const GpuRender& b, int warmup, int repeats) {
   CHECK(repeats > 0);
   // Alternating a, b, a, b, ...: both see the same machine load and caches,
   // so that their ratio is as fair as one run can make it.
@@ -106,6 +108,7 @@ Result<std::pair<Timing, Timing>> timeRenderPair(const GpuRender& a, const GpuRe
   for (int i = 0; i < warmup + repeats; ++i)
     for (int k = 0; k < 2; ++k) {
       gpu::GpuRenderStats stats;
+      renderer.invalidate();
       auto t0 = std::chrono::steady_clock::now();
       auto image = (k == 0 ? a : b)(&stats);
       auto t1 = std::chrono::steady_clock::now();

@@ -57,10 +57,13 @@ struct Timing {
   ImageRGBA image;  // of the last run
 };
 using GpuRender = std::function<Result<ImageRGBA>(gpu::GpuRenderStats*)>;
-Result<Timing> timeRender(const GpuRender& render, int warmup, int repeats);
+// The renderer's last frame is forgotten before each render (it would reuse
+// an unchanged frame's image instead of rendering it).
+Result<Timing> timeRender(gpu::Renderer& renderer, const GpuRender& render, int warmup,
+                          int repeats);
 // Two renders timed alternately (for a ratio measured side by side).
-Result<std::pair<Timing, Timing>> timeRenderPair(const GpuRender& a, const GpuRender& b, int warmup,
-                                                 int repeats);
+Result<std::pair<Timing, Timing>> timeRenderPair(gpu::Renderer& renderer, const GpuRender& a,
+                                                 const GpuRender& b, int warmup, int repeats);
 
 double median(std::vector<double> v);
 
@@ -94,6 +97,7 @@ double renderIou(const ImageRGBA& image, const ImageGray8& truth);
 // Parts of the bench (each fills its own key of the report).
 Result<void> runSweeps(BenchContext& ctx, nlohmann::json& out, std::string& csv);
 Result<void> runPlainRatio(BenchContext& ctx, nlohmann::json& out);
+Result<void> runViewsRatios(BenchContext& ctx, nlohmann::json& out);
 Result<void> runContextEss(BenchContext& ctx, nlohmann::json& out);
 Result<void> runStability(BenchContext& ctx, nlohmann::json& out);
 Result<void> runScaling(BenchContext& ctx, nlohmann::json& out);

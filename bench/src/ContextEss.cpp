@@ -27,10 +27,10 @@ Result<void> runContextEss(BenchContext& ctx, nlohmann::json& out) {
   RenderParams on = p, off = p;
   off.emptySpaceSkipping = false;
   on.emptySpaceSkipping = true;
-  auto pair =
-      timeRenderPair([&](gpu::GpuRenderStats* s) { return ctx.gpu->renderClassical(cam, off, s); },
-                     [&](gpu::GpuRenderStats* s) { return ctx.gpu->renderClassical(cam, on, s); },
-                     ctx.sizes.warmup, ctx.sizes.repeats);
+  auto pair = timeRenderPair(
+      *ctx.gpu, [&](gpu::GpuRenderStats* s) { return ctx.gpu->renderClassical(cam, off, s); },
+      [&](gpu::GpuRenderStats* s) { return ctx.gpu->renderClassical(cam, on, s); },
+      ctx.sizes.warmup, ctx.sizes.repeats);
   if (!pair) return pair.error();
   const Timing t[2] = {std::move(pair->first), std::move(pair->second)};
   double ratio = t[0].gpuMs / t[1].gpuMs;

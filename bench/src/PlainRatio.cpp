@@ -51,7 +51,7 @@ Result<void> runPlainRatio(BenchContext& ctx, nlohmann::json& out) {
         pc.drawSurface = false;
         pc.crop = Box{{x0, y0, zc - half}, {x0 + w, y0 + h, zc + half}};
         auto pair = timeRenderPair(
-            [&](gpu::GpuRenderStats* s) { return ctx.gpu->renderThin(thinCam, p, s); },
+            *ctx.gpu, [&](gpu::GpuRenderStats* s) { return ctx.gpu->renderThin(thinCam, p, s); },
             [&](gpu::GpuRenderStats* s) { return ctx.gpu->renderClassical(plainCam, pc, s); },
             ctx.sizes.warmup, ctx.sizes.repeats);
         if (!pair) return pair.error();

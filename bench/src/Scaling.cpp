@@ -38,8 +38,9 @@ struct Point {
 
 Result<Point> timeThin(BenchContext& ctx, const Shell& shell, int side, const RenderParams& p) {
   Camera cam = fitCameraForPixels(shell.mesh, side * side);
-  auto t = timeRender([&](gpu::GpuRenderStats* s) { return ctx.gpu->renderThin(cam, p, s); },
-                      ctx.sizes.warmup, ctx.sizes.scalingRepeats);
+  auto t = timeRender(
+      *ctx.gpu, [&](gpu::GpuRenderStats* s) { return ctx.gpu->renderThin(cam, p, s); },
+      ctx.sizes.warmup, ctx.sizes.scalingRepeats);
   if (!t) return t.error();
   return Point{t->gpuMs, t->frameMs, cam.width, cam.height};
 }

@@ -98,7 +98,7 @@ Result<void> runSweeps(BenchContext& ctx, nlohmann::json& out, std::string& csv)
             p.stepVoxels = step;
             p.emptySpaceSkipping = ess;
             auto t = timeRender(
-                [&](gpu::GpuRenderStats* s) { return ctx.gpu->renderThin(camera, p, s); },
+                *ctx.gpu, [&](gpu::GpuRenderStats* s) { return ctx.gpu->renderThin(camera, p, s); },
                 ctx.sizes.warmup, ctx.sizes.repeats);
             if (!t) return t.error();
             double rmse = compareImages(t->image, reference).rmse;
