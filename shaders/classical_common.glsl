@@ -3,6 +3,8 @@
 // gradientToPhysical, tf, march, mode), so both are shared with the thin pass.
 // Positions are relative to the volume centre, so large physical coordinates
 // keep float precision.
+#include "march_params.glsl"
+
 layout(set = 0, binding = 0, std140) uniform ClassicalParams {
   mat4 clipFromVolume;      // physical, relative to the volume centre -> clip space
   mat4 indexFromPhysical;   // upper 3x3: M^{-1}
@@ -20,6 +22,7 @@ layout(set = 0, binding = 0, std140) uniform ClassicalParams {
   vec4 cropHi;
   vec4 viewport;            // width, height (pixels)
   vec4 surfaceColor;        // rgb: M_curv's base colour
+  MarchExtra ext;           // march_params.glsl (keep last)
 } P;
 
 const int kModeDvr = 0;

@@ -50,6 +50,15 @@ vec4 isoColor(Segment s, float t) {
   return vec4(base * shade, 1.0);
 }
 
+// --constant-thickness: the segment's scale 1 / |r·n|, clamped (as
+// constantThicknessScale in scene/src/RayMarch.hpp); 1 when off.
+float thicknessScale(float cosine) {
+  return P.ext.flags.z != 0 ? 1.0 / max(abs(cosine), 1.0 / P.ext.thickness.x) : 1.0;
+}
+
+#include "skipping.glsl"
+#include "preintegration.glsl"
+
 vec4 marchSegment(Segment s, float t0, float t1) {
   float len = t1 - t0;
   if (!(len > 1e-12)) return vec4(0.0);  // zero-length segment: nothing to sample
@@ -60,13 +69,25 @@ vec4 marchSegment(Segment s, float t0, float t1) {
   int n = max(1, int(ceil(len / h - 1e-4)));
   float dt = len / float(n);
 
+  if (P.mode.x == kModeDvr && P.ext.flags.y != 0) return marchPreintegrated(s, t0, t1, n, dt);
+
   if (P.mode.x == kModeDvr) {
     // Opacity per voxel length, corrected for the actual step.
     float exponent = dt / P.march.y;
     vec3 c = vec3(0.0);
     float a = 0.0;
     for (int k = 0; k < n; ++k) {
-      float v = tfRamp(sampleAt(s, t0 + (float(k) + 0.5) * dt));
+      float tk = t0 + (float(k) + 0.5) * dt;
+      // Empty-space skipping: the whole steps whose samples lie in a brick
+      // the transfer function maps to zero opacity.
+      if (essOn() && dvrEmpty(brickRange(s, tk))) {
+        int kn = nextOutside(s, tk, k, t0, dt, 0.5);
+        if (kn > k + 1) {
+          k = kn - 1;  // ++k follows
+          continue;
+        }
+      }
+      float v = tfRamp(sampleAt(s, tk));
       float alpha0 = min(1.0, v * P.tf.w);
       if (alpha0 <= 0.0) continue;
       float alpha = 1.0 - pow(1.0 - alpha0, exponent);
@@ -79,7 +100,18 @@ vec4 marchSegment(Segment s, float t0, float t1) {
 
   if (P.mode.x == kModeMip) {
     float vmax = -3.4e38;
-    for (int k = 0; k < n; ++k) vmax = max(vmax, sampleAt(s, t0 + (float(k) + 0.5) * dt));
+    for (int k = 0; k < n; ++k) {
+      float tk = t0 + (float(k) + 0.5) * dt;
+      // Skipping: bricks whose maximum cannot raise the current one.
+      if (essOn() && paddedMax(brickRange(s, tk)) <= vmax) {
+        int kn = nextOutside(s, tk, k, t0, dt, 0.5);
+        if (kn > k + 1) {
+          k = kn - 1;
+          continue;
+        }
+      }
+      vmax = max(vmax, sampleAt(s, tk));
+    }
     float v = tfRamp(vmax);
     return vec4(v);
   }
@@ -89,6 +121,16 @@ vec4 marchSegment(Segment s, float t0, float t1) {
   float prevT = t0;
   for (int k = 0; k <= n; ++k) {
     float t = t0 + float(k) * dt;
+    // Skipping: step ends in bricks whose maximum is below the iso value;
+    // prevT stays the last step end below it, as without skipping.
+    if (essOn() && paddedMax(brickRange(s, t)) < P.tf.z) {
+      int kn = min(nextOutside(s, t, k, t0, dt, 0.0), n + 1);
+      if (kn > k + 1) {
+        k = kn - 1;
+        prevT = t0 + float(k) * dt;
+        continue;
+      }
+    }
     if (sampleAt(s, t) < P.tf.z) {
       prevT = t;
       continue;

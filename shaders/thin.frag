@@ -65,8 +65,9 @@ void main() {
   s.anchorIdx = mat3(P.indexFromPhysical) * vCurved + P.originIndex.xyz;
   s.dirIdx = mat3(P.indexFromPhysical) * r;
   s.dir = r;
-  s.front = max(0.0, vFrontBack.x);
-  s.back = max(0.0, vFrontBack.y);
+  float k = thicknessScale(dot(r, cp[2]));  // --constant-thickness, else 1
+  s.front = max(0.0, vFrontBack.x * k);
+  s.back = max(0.0, vFrontBack.y * k);
   float t0 = -s.front, t1 = s.back;  // Eq. (8): ℓ⁻ = -front, ℓ⁺ = back
   vec4 c = vec4(0.0);
   if (clipToVolume(s, t0, t1)) c = marchSegment(s, t0, t1);

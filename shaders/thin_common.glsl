@@ -1,4 +1,6 @@
 // The thin pass's uniform block (mirrors renderer/src/ThinUniforms.hpp).
+#include "march_params.glsl"
+
 layout(set = 0, binding = 0, std140) uniform ThinParams {
   mat4 clipFromFlat;        // M_flat (relative to its box centre) -> clip space
   vec4 eye;                 // xyz: eye in that frame; w: 1 perspective, 0 orthographic
@@ -11,6 +13,7 @@ layout(set = 0, binding = 0, std140) uniform ThinParams {
   vec4 march;               // step h (mm), min spacing, early termination alpha, -
   ivec4 mode;               // RenderMode (0 dvr, 1 iso, 2 iso-distance, 3 mip), isoRefinement
   vec4 tol;                 // zeroNormal, parallelTangent
+  MarchExtra ext;           // march_params.glsl (keep last)
 } P;
 
 const int kModeDvr = 0;

@@ -1,32 +1,67 @@
 // Trilinear sampling of the volume in continuous index space (voxel centres
 // at integer indices), in data units, clamped to the edge voxels: the rules
 // of Volume::sampleIndex and Volume::gradientPhysical.
-layout(set = 0, binding = 1) uniform sampler3D volumeTex;
+//
+// Bricking: the volume may be split into up to kMaxVolumePieces 3-D textures
+// (renderer/src/VolumeTexture.cpp), a grid of P.ext.pieceGrid pieces; piece
+// p along an axis holds the voxels [p * cells, p * cells + cells] (one voxel
+// shared with the next piece), so the cell [i0, i0 + 1] of a sample lies in
+// piece min(i0 / cells, pieces - 1) entirely and the result is the same as
+// with one texture. Unused slots repeat piece 0.
+const int kMaxVolumePieces = 8;
+layout(set = 0, binding = 1) uniform sampler3D volumeTex[kMaxVolumePieces];
 
 // True for formats without linear filtering: interpolate eight texels here.
 layout(constant_id = 0) const bool kShaderTrilinear = false;
 
+// Constant indices only: no descriptor-indexing features needed.
+#define THINVOL_PIECE_SWITCH(piece, EXPR) \
+  switch (piece) {                        \
+    case 0: EXPR(0); break;               \
+    case 1: EXPR(1); break;               \
+    case 2: EXPR(2); break;               \
+    case 3: EXPR(3); break;               \
+    case 4: EXPR(4); break;               \
+    case 5: EXPR(5); break;               \
+    case 6: EXPR(6); break;               \
+    default: EXPR(7); break;              \
+  }
+
 float sampleIndex(vec3 idx) {
+  ivec3 d = ivec3(P.dims.xyz);
+  idx = clamp(idx, vec3(0.0), vec3(d - 1));
+  ivec3 g0 = min(ivec3(floor(idx)), d - 1);
+  // The piece holding the cell, and the cell's start in it.
+  ivec3 pc = min(g0 / P.ext.pieceCells.xyz, P.ext.pieceGrid.xyz - 1);
+  int piece = (pc.z * P.ext.pieceGrid.y + pc.y) * P.ext.pieceGrid.x + pc.x;
+  ivec3 start = pc * P.ext.pieceCells.xyz;
   if (kShaderTrilinear) {
-    ivec3 d = ivec3(P.dims.xyz);
-    idx = clamp(idx, vec3(0.0), vec3(d - 1));
-    ivec3 i0 = min(ivec3(floor(idx)), d - 1);
-    ivec3 i1 = min(i0 + 1, d - 1);
-    vec3 f = idx - vec3(i0);
-    float c000 = texelFetch(volumeTex, i0, 0).r;
-    float c100 = texelFetch(volumeTex, ivec3(i1.x, i0.y, i0.z), 0).r;
-    float c010 = texelFetch(volumeTex, ivec3(i0.x, i1.y, i0.z), 0).r;
-    float c110 = texelFetch(volumeTex, ivec3(i1.x, i1.y, i0.z), 0).r;
-    float c001 = texelFetch(volumeTex, ivec3(i0.x, i0.y, i1.z), 0).r;
-    float c101 = texelFetch(volumeTex, ivec3(i1.x, i0.y, i1.z), 0).r;
-    float c011 = texelFetch(volumeTex, ivec3(i0.x, i1.y, i1.z), 0).r;
-    float c111 = texelFetch(volumeTex, i1, 0).r;
+    ivec3 i0 = g0 - start;
+    ivec3 i1 = min(g0 + 1, d - 1) - start;
+    vec3 f = idx - vec3(g0);
+    float c000, c100, c010, c110, c001, c101, c011, c111;
+#define THINVOL_FETCH8(k)                                           \
+  c000 = texelFetch(volumeTex[k], i0, 0).r;                         \
+  c100 = texelFetch(volumeTex[k], ivec3(i1.x, i0.y, i0.z), 0).r;    \
+  c010 = texelFetch(volumeTex[k], ivec3(i0.x, i1.y, i0.z), 0).r;    \
+  c110 = texelFetch(volumeTex[k], ivec3(i1.x, i1.y, i0.z), 0).r;    \
+  c001 = texelFetch(volumeTex[k], ivec3(i0.x, i0.y, i1.z), 0).r;    \
+  c101 = texelFetch(volumeTex[k], ivec3(i1.x, i0.y, i1.z), 0).r;    \
+  c011 = texelFetch(volumeTex[k], ivec3(i0.x, i1.y, i1.z), 0).r;    \
+  c111 = texelFetch(volumeTex[k], i1, 0).r
+    THINVOL_PIECE_SWITCH(piece, THINVOL_FETCH8)
+#undef THINVOL_FETCH8
     float c00 = mix(c000, c100, f.x), c10 = mix(c010, c110, f.x);
     float c01 = mix(c001, c101, f.x), c11 = mix(c011, c111, f.x);
     return mix(mix(c00, c10, f.y), mix(c01, c11, f.y), f.z) * P.dims.w;
   }
   // Texel centres at (i + 0.5) / dim; clamp-to-edge = the CPU's clamp.
-  return texture(volumeTex, (idx + 0.5) / P.dims.xyz).r * P.dims.w;
+  float v;
+#define THINVOL_FILTER(k) \
+  v = texture(volumeTex[k], (idx - vec3(start) + 0.5) / vec3(textureSize(volumeTex[k], 0))).r
+  THINVOL_PIECE_SWITCH(piece, THINVOL_FILTER)
+#undef THINVOL_FILTER
+  return v * P.dims.w;
 }
 
 // Central differences half a voxel either side along each index axis, then

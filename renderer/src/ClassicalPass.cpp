@@ -5,6 +5,7 @@
 
 #include "ClassicalUniforms.hpp"
 #include "PassSetup.hpp"
+#include "VolumeBindings.hpp"
 #include "renderer/VulkanCheck.hpp"
 // SPIR-V compiled at build time from shaders/classical*.{vert,frag}.
 #include "classical.frag.h"
@@ -103,13 +104,16 @@ ClassicalPass::ClassicalPass(const Device& device, MemoryAllocator& allocator)
   renderPass_ = classicalRenderPass(device);
 
   // Set 0: uniforms, volume, curved face normals (by gl_PrimitiveID), the hit.
-  std::array<VkDescriptorSetLayoutBinding, 4> bindings{};
+  // 8, 9: the brick ranges and the pre-integration table (VolumeBindings.hpp).
+  std::array<VkDescriptorSetLayoutBinding, 6> bindings{};
   bindings[0] = {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
                  VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
-  bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
-                 nullptr};
+  bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VolumeTexture::kMaxPieces,
+                 VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[2] = {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[3] = {3, VK_DESCRIPTOR_TYPE_INPUT_ATTACHMENT, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  bindings[4] = volumeExtrasBinding(8);
+  bindings[5] = volumeExtrasBinding(9);
   DescriptorSetup descriptors = singleDescriptorSet(device, bindings, "classical pass");
   setLayout_ = std::move(descriptors.setLayout);
   pipelineLayout_ = std::move(descriptors.pipelineLayout);
@@ -229,9 +233,9 @@ VkPipeline ClassicalPass::volumePipeline(bool manualFilter) {
 void ClassicalPass::bind(const VolumeTexture& volume, const ShellGeometry* shell) {
   manualFilter_ = !(hardwareTrilinear_ && volume.hardwareFilter());
   VkDescriptorBufferInfo ub{uniforms_.handle(), 0, sizeof(ClassicalUniforms)};
-  VkDescriptorImageInfo img{volume.sampler(), volume.view(),
-                            VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-  std::array<VkWriteDescriptorSet, 3> w{};
+  const auto img = volumePieceInfos(volume);
+  const VkDescriptorBufferInfo bricks = volume.brickRanges(), table = volume.preintegration();
+  std::array<VkWriteDescriptorSet, 5> w{};
   for (auto& x : w) {
     x.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
     x.dstSet = set_;
@@ -242,13 +246,15 @@ void ClassicalPass::bind(const VolumeTexture& volume, const ShellGeometry* shell
   w[0].pBufferInfo = &ub;
   w[1].dstBinding = 1;
   w[1].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-  w[1].pImageInfo = &img;
+  w[1].descriptorCount = std::uint32_t(img.size());
+  w[1].pImageInfo = img.data();
+  writeVolumeExtras(w[2], w[3], bricks, table);
   VkDescriptorBufferInfo sb{};
   if (shell) sb = {shell->faceNormals(), 0, shell->faceNormalsBytes()};
-  w[2].dstBinding = 2;
-  w[2].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-  w[2].pBufferInfo = &sb;
-  vkUpdateDescriptorSets(device_.handle(), shell ? 3u : 2u, w.data(), 0, nullptr);
+  w[4].dstBinding = 2;
+  w[4].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  w[4].pBufferInfo = &sb;
+  vkUpdateDescriptorSets(device_.handle(), shell ? 5u : 4u, w.data(), 0, nullptr);
 }
 
 void ClassicalPass::setUniforms(const ClassicalUniforms& u) {

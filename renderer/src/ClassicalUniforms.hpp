@@ -4,6 +4,8 @@
 
 #include <glm/glm.hpp>
 
+#include "MarchUniforms.hpp"
+
 namespace thinvol::gpu {
 
 struct ClassicalUniforms {
@@ -22,7 +24,8 @@ struct ClassicalUniforms {
   glm::vec4 cropLo, cropHi;      // xyz: the crop box, same frame
   glm::vec4 viewport;            // width, height
   glm::vec4 surfaceColor;        // rgb: M_curv's base colour
+  MarchUniforms ext;             // MarchUniforms.hpp (keep last)
 };
-static_assert(sizeof(ClassicalUniforms) == 3 * 64 + 13 * 16);
+static_assert(sizeof(ClassicalUniforms) == 3 * 64 + 13 * 16 + sizeof(MarchUniforms));
 
 }  // namespace thinvol::gpu

@@ -56,6 +56,7 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const RendererOptions& option
   r->thin_->setHardwareTrilinear(options.hardwareTrilinear);
   r->classical_ = std::make_unique<ClassicalPass>(*r->device_, *r->allocator_);
   r->classical_->setHardwareTrilinear(options.hardwareTrilinear);
+  r->volumeLimits_ = options.volumeLimits;
   return r;
 }
 
@@ -71,7 +72,7 @@ Renderer::~Renderer() {
 
 Result<void> Renderer::setVolume(const Volume& volume) {
   volume_.reset();  // free the old texture first: the budget counts it
-  auto tex = VolumeTexture::upload(*device_, *allocator_, volume);
+  auto tex = VolumeTexture::upload(*device_, *allocator_, volume, volumeLimits_);
   if (!tex) return tex.error();
   volume_ = std::move(*tex);
   dims_ = volume.dims();
@@ -133,6 +134,7 @@ Result<ImageRGBA> Renderer::renderThin(const Camera& camera, const RenderParams&
   u.march = glm::vec4(float(h), float(minSpacing_), float(params.earlyTerminationAlpha), 0.0f);
   u.mode = glm::ivec4(int(params.mode), params.isoRefinement, 0, 0);
   u.tol = glm::vec4(float(tolerances_.zeroNormal), float(tolerances_.parallelTangent), 0.0f, 0.0f);
+  volume_->prepare(params, minSpacing_, u.ext);
   thin_->setUniforms(u);
 
   device_->submitOnce("thin pass", [&](VkCommandBuffer cmd) {
@@ -197,6 +199,7 @@ Result<ImageRGBA> Renderer::renderClassical(const Camera& camera, const RenderPa
   }
   u.viewport = glm::vec4(float(camera.width), float(camera.height), 0.0f, 0.0f);
   u.surfaceColor = glm::vec4(0.85f, 0.65f, 0.25f, 0.0f);  // renderClassicalCpu's
+  volume_->prepare(params, minSpacing_, u.ext);
   classical_->setUniforms(u);
 
   Result<void> recorded;

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "PassSetup.hpp"
+#include "VolumeBindings.hpp"
 #include "ThinUniforms.hpp"
 #include "renderer/VulkanCheck.hpp"
 // SPIR-V compiled at build time from shaders/thin.{vert,frag} (cmake/Shaders.cmake).
@@ -66,13 +67,16 @@ ThinPass::ThinPass(const Device& device, MemoryAllocator& allocator) : device_(d
             "RGBA32F colour attachments are mandatory in Vulkan");
   renderPass_ = colorRenderPass(device);
 
-  // Set 0: the uniforms, the volume, the curved face normals (by gl_PrimitiveID).
-  std::array<VkDescriptorSetLayoutBinding, 3> bindings{};
+  // Set 0: the uniforms, the volume's pieces, the curved face normals (by
+  // gl_PrimitiveID), the brick ranges (8) and the pre-integration table (9).
+  std::array<VkDescriptorSetLayoutBinding, 5> bindings{};
   bindings[0] = {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
                  VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
-  bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
-                 nullptr};
+  bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VolumeTexture::kMaxPieces,
+                 VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[2] = {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  bindings[3] = volumeExtrasBinding(8);
+  bindings[4] = volumeExtrasBinding(9);
   DescriptorSetup descriptors = singleDescriptorSet(device, bindings, "thin pass");
   setLayout_ = std::move(descriptors.setLayout);
   pipelineLayout_ = std::move(descriptors.pipelineLayout);
@@ -182,10 +186,10 @@ VkPipeline ThinPass::pipeline(bool manualFilter) {
 void ThinPass::bind(const VolumeTexture& volume, const ShellGeometry& shell) {
   manualFilter_ = !(hardwareTrilinear_ && volume.hardwareFilter());
   VkDescriptorBufferInfo ub{uniforms_.handle(), 0, sizeof(ThinUniforms)};
-  VkDescriptorImageInfo img{volume.sampler(), volume.view(),
-                            VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  const auto img = volumePieceInfos(volume);
   VkDescriptorBufferInfo sb{shell.faceNormals(), 0, shell.faceNormalsBytes()};
-  std::array<VkWriteDescriptorSet, 3> w{};
+  const VkDescriptorBufferInfo bricks = volume.brickRanges(), table = volume.preintegration();
+  std::array<VkWriteDescriptorSet, 5> w{};
   for (auto& x : w) {
     x.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
     x.dstSet = set_;
@@ -196,10 +200,12 @@ void ThinPass::bind(const VolumeTexture& volume, const ShellGeometry& shell) {
   w[0].pBufferInfo = &ub;
   w[1].dstBinding = 1;
   w[1].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-  w[1].pImageInfo = &img;
+  w[1].descriptorCount = std::uint32_t(img.size());
+  w[1].pImageInfo = img.data();
   w[2].dstBinding = 2;
   w[2].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
   w[2].pBufferInfo = &sb;
+  writeVolumeExtras(w[3], w[4], bricks, table);
   vkUpdateDescriptorSets(device_.handle(), std::uint32_t(w.size()), w.data(), 0, nullptr);
 }
 

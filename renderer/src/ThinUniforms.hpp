@@ -4,6 +4,8 @@
 
 #include <glm/glm.hpp>
 
+#include "MarchUniforms.hpp"
+
 namespace thinvol::gpu {
 
 struct ThinUniforms {
@@ -18,7 +20,8 @@ struct ThinUniforms {
   glm::vec4 march;               // step h (mm), min spacing, early termination alpha, -
   glm::ivec4 mode;               // RenderMode, isoRefinement, -, -
   glm::vec4 tol;                 // zeroNormal, parallelTangent, -, -
+  MarchUniforms ext;             // MarchUniforms.hpp (keep last)
 };
-static_assert(sizeof(ThinUniforms) == 3 * 64 + 8 * 16);
+static_assert(sizeof(ThinUniforms) == 3 * 64 + 8 * 16 + sizeof(MarchUniforms));
 
 }  // namespace thinvol::gpu

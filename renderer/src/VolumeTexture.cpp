@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cstring>
+#include <string>
+
+#include "MarchUniforms.hpp"
+#include "scene/Check.hpp"
 
 #include "renderer/VulkanCheck.hpp"
 
@@ -29,60 +33,36 @@ VkFormat formatOf(VoxelType t, float& scale) {
   return VK_FORMAT_UNDEFINED;
 }
 
-constexpr const char* kTooLarge = "volume too large for the GPU (bricking not implemented yet)";
+constexpr const char* kTooLarge = "volume too large for the GPU";
 
-}  // namespace
+std::string mib(VkDeviceSize bytes) {
+  return std::to_string((bytes + (VkDeviceSize(1) << 20) - 1) >> 20) + " MiB";
+}
 
-Result<VolumeTexture> VolumeTexture::upload(const Device& device, MemoryAllocator& allocator,
-                                            const Volume& volume) {
-  CHECK(!volume.empty());
-  VolumeTexture tex;
-  tex.dims_ = volume.dims();
-  VkFormat format = formatOf(volume.type(), tex.valueScale_);
-  const glm::ivec3 d = volume.dims();
-  const std::uint32_t maxDim = device.properties().limits.maxImageDimension3D;
-  if (std::uint32_t(std::max({d.x, d.y, d.z})) > maxDim)
-    return Error{ErrorCode::Unsupported, "gpu",
-                 std::string(kTooLarge) + ": a dimension exceeds " + std::to_string(maxDim)};
-  if (VkDeviceSize(volume.byteSize()) > device.deviceLocalBudget())
-    return Error{ErrorCode::Unsupported, "gpu", kTooLarge};
+// The split of one axis of c cells into pieces of at most `cells` cells.
+int piecesFor(int c, int cells) {
+  return c <= 0 ? 1 : (c + cells - 1) / cells;
+}
 
-  VkFormatProperties fp;
-  vkGetPhysicalDeviceFormatProperties(device.physical(), format, &fp);
-  const VkFormatFeatureFlags need =
-      VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT | VK_FORMAT_FEATURE_TRANSFER_DST_BIT;
-  if ((fp.optimalTilingFeatures & need) != need)
-    return Error{ErrorCode::Unsupported, "gpu",
-                 std::string("the device cannot sample ") + std::string(toString(volume.type())) +
-                     " 3-D textures"};
-  tex.hardwareFilter_ =
-      fp.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT;
-
-  VkImageCreateInfo info = imageInfo(VK_IMAGE_TYPE_3D, format,
-                                     {std::uint32_t(d.x), std::uint32_t(d.y), std::uint32_t(d.z)},
-                                     VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT);
-  auto img = GpuImage::create(device, allocator, info, VK_IMAGE_VIEW_TYPE_3D, "volume texture");
-  if (!img) {
-    if (img.error().what == "out of GPU memory")
-      return Error{ErrorCode::Unsupported, "gpu", kTooLarge};
-    return img.error();
-  }
-  tex.image_ = std::move(*img);
-
-  // Staging in slabs of whole z-slices, at most ~32 MiB each.
-  const VkDeviceSize sliceBytes = VkDeviceSize(d.x) * d.y * bytesPerVoxel(volume.type());
+// Copies the voxels of one piece, slab of z-slices by slab, into its image.
+void uploadPiece(const Device& device, const Volume& volume, const Buffer& staging,
+                 VkDeviceSize stagingBytes, VkImage image, glm::ivec3 lo, glm::ivec3 size) {
+  const std::size_t bpv = bytesPerVoxel(volume.type());
+  const VkDeviceSize rowBytes = VkDeviceSize(size.x) * bpv;
+  const VkDeviceSize sliceBytes = rowBytes * VkDeviceSize(size.y);
   const int slicesPerSlab =
-      int(std::clamp<VkDeviceSize>((VkDeviceSize(32) << 20) / sliceBytes, 1, VkDeviceSize(d.z)));
-  auto staging =
-      Buffer::create(device, allocator, sliceBytes * slicesPerSlab,
-                     VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUsage::Upload, "volume staging");
-  if (!staging) return staging.error();
-  const VkImage image = tex.image_.handle();
-  for (int z0 = 0; z0 < d.z; z0 += slicesPerSlab) {
-    const int n = std::min(slicesPerSlab, d.z - z0);
-    std::memcpy(staging->mapped(), volume.bytes().data() + sliceBytes * VkDeviceSize(z0),
-                sliceBytes * n);
-    const bool first = z0 == 0, last = z0 + n == d.z;
+      int(std::clamp<VkDeviceSize>(stagingBytes / sliceBytes, 1, VkDeviceSize(size.z)));
+  const std::byte* src = volume.bytes().data();
+  for (int z0 = 0; z0 < size.z; z0 += slicesPerSlab) {
+    const int n = std::min(slicesPerSlab, size.z - z0);
+    std::byte* dst = staging.mapped();
+    for (int z = 0; z < n; ++z)
+      for (int y = 0; y < size.y; ++y) {
+        const std::size_t from = volume.linearIndex(lo.x, lo.y + y, lo.z + z0 + z) * bpv;
+        std::memcpy(dst + VkDeviceSize(z) * sliceBytes + VkDeviceSize(y) * rowBytes, src + from,
+                    rowBytes);
+      }
+    const bool first = z0 == 0, last = z0 + n == size.z;
     device.submitOnce("volume upload", [&](VkCommandBuffer cmd) {
       VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
       b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
@@ -99,8 +79,8 @@ Result<VolumeTexture> VolumeTexture::upload(const Device& device, MemoryAllocato
       VkBufferImageCopy region{};
       region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
       region.imageOffset = {0, 0, z0};
-      region.imageExtent = {std::uint32_t(d.x), std::uint32_t(d.y), std::uint32_t(n)};
-      vkCmdCopyBufferToImage(cmd, staging->handle(), image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+      region.imageExtent = {std::uint32_t(size.x), std::uint32_t(size.y), std::uint32_t(n)};
+      vkCmdCopyBufferToImage(cmd, staging.handle(), image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
                              &region);
       if (last) {
         b.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
@@ -113,6 +93,143 @@ Result<VolumeTexture> VolumeTexture::upload(const Device& device, MemoryAllocato
       }
     });
   }
+}
+
+}  // namespace
+
+Result<VolumeTexture> VolumeTexture::upload(const Device& device, MemoryAllocator& allocator,
+                                            const Volume& volume,
+                                            const VolumeTextureLimits& limits) {
+  CHECK(!volume.empty());
+  VolumeTexture tex;
+  tex.dims_ = volume.dims();
+  VkFormat format = formatOf(volume.type(), tex.valueScale_);
+  const glm::ivec3 d = volume.dims();
+  const std::size_t bpv = bytesPerVoxel(volume.type());
+  const VkDeviceSize budget = device.deviceLocalBudget();
+  const std::uint32_t maxDim =
+      limits.maxDim > 0 ? std::min(limits.maxDim, device.properties().limits.maxImageDimension3D)
+                        : device.properties().limits.maxImageDimension3D;
+  VkDeviceSize maxBytes = limits.maxPieceBytes > 0 ? limits.maxPieceBytes : budget;
+  CHECK(maxDim >= 2);
+
+  // Bricking: pieces of at most maxDim voxels (cells + 1) per axis, then
+  // halved along the longest axis until one piece fits maxBytes.
+  const glm::ivec3 c = d - glm::ivec3(1);  // cells per axis
+  glm::ivec3 cells = glm::max(c, glm::ivec3(1));
+  for (int a = 0; a < 3; ++a) cells[a] = std::min(cells[a], int(maxDim) - 1);
+  auto pieceBytes = [&] {
+    VkDeviceSize b = bpv;
+    for (int a = 0; a < 3; ++a) b *= VkDeviceSize(std::min(cells[a], c[a]) + 1);
+    return b;
+  };
+  while (pieceBytes() > maxBytes) {
+    int a = 0;
+    for (int k = 1; k < 3; ++k)
+      if (std::min(cells[k], c[k]) > std::min(cells[a], c[a])) a = k;
+    if (std::min(cells[a], c[a]) <= 1) break;
+    cells[a] = (std::min(cells[a], c[a]) + 1) / 2;
+  }
+  glm::ivec3 grid;
+  for (int a = 0; a < 3; ++a) grid[a] = piecesFor(c[a], cells[a]);
+  const int count = grid.x * grid.y * grid.z;
+  if (count > kMaxPieces || pieceBytes() > maxBytes)
+    return Error{ErrorCode::Unsupported, "gpu",
+                 std::string(kTooLarge) + ": " + std::to_string(d.x) + "x" + std::to_string(d.y) +
+                     "x" + std::to_string(d.z) + " voxels need " + std::to_string(count) +
+                     " texture pieces of at most " + std::to_string(maxDim) + " voxels and " +
+                     mib(maxBytes) + " each, more than the " + std::to_string(kMaxPieces) +
+                     " the shaders take"};
+  VkDeviceSize total = 0;
+  for (int z = 0; z < grid.z; ++z)
+    for (int y = 0; y < grid.y; ++y)
+      for (int x = 0; x < grid.x; ++x) {
+        const glm::ivec3 p(x, y, z), lo = p * cells;
+        VkDeviceSize b = bpv;
+        for (int a = 0; a < 3; ++a) b *= VkDeviceSize(std::min(cells[a], c[a] - lo[a]) + 1);
+        total += b;
+      }
+  if (total > budget)
+    return Error{ErrorCode::Unsupported, "gpu",
+                 std::string(kTooLarge) + ": " + mib(total) +
+                     " of textures exceed the device-local budget of " + mib(budget)};
+  tex.pieceGrid_ = grid;
+  tex.pieceCells_ = cells;
+
+  VkFormatProperties fp;
+  vkGetPhysicalDeviceFormatProperties(device.physical(), format, &fp);
+  const VkFormatFeatureFlags need =
+      VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT | VK_FORMAT_FEATURE_TRANSFER_DST_BIT;
+  if ((fp.optimalTilingFeatures & need) != need)
+    return Error{ErrorCode::Unsupported, "gpu",
+                 std::string("the device cannot sample ") + std::string(toString(volume.type())) +
+                     " 3-D textures"};
+  tex.hardwareFilter_ =
+      fp.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT;
+
+  // Staging of at most ~32 MiB (at least one slice of the largest piece).
+  const VkDeviceSize sliceBytes =
+      VkDeviceSize(std::min(cells.x, c.x) + 1) * VkDeviceSize(std::min(cells.y, c.y) + 1) * bpv;
+  const VkDeviceSize stagingBytes = std::max(sliceBytes, VkDeviceSize(32) << 20);
+  auto staging =
+      Buffer::create(device, allocator, std::min(stagingBytes, std::max(sliceBytes, pieceBytes())),
+                     VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUsage::Upload, "volume staging");
+  if (!staging) return staging.error();
+  for (int z = 0; z < grid.z; ++z)
+    for (int y = 0; y < grid.y; ++y)
+      for (int x = 0; x < grid.x; ++x) {
+        const glm::ivec3 lo = glm::ivec3(x, y, z) * cells;
+        glm::ivec3 size;
+        for (int a = 0; a < 3; ++a) size[a] = std::min(cells[a], c[a] - lo[a]) + 1;
+        VkImageCreateInfo info =
+            imageInfo(VK_IMAGE_TYPE_3D, format,
+                      {std::uint32_t(size.x), std::uint32_t(size.y), std::uint32_t(size.z)},
+                      VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT);
+        auto img = GpuImage::create(device, allocator, info, VK_IMAGE_VIEW_TYPE_3D,
+                                    "volume texture piece " + std::to_string(tex.pieces_.size()));
+        if (!img) {
+          if (img.error().what == "out of GPU memory")
+            return Error{ErrorCode::Unsupported, "gpu",
+                         std::string(kTooLarge) + ": out of GPU memory for " + mib(total)};
+          return img.error();
+        }
+        uploadPiece(device, volume, *staging, staging->size(), img->handle(), lo, size);
+        tex.pieces_.push_back(std::move(*img));
+      }
+
+  // The min/max bricks for empty-space skipping (none: skipping stays off).
+  const BrickGrid& g = volume.bricks();
+  const glm::ivec3 expected = (d + glm::ivec3(g.brickSize - 1)) / g.brickSize;
+  const std::size_t nb = std::size_t(g.count.x) * g.count.y * g.count.z;
+  const bool bricksValid =
+      g.count == expected && g.minValue.size() == nb && g.maxValue.size() == nb && nb > 0;
+  std::vector<glm::vec2> ranges(bricksValid ? nb : 1, glm::vec2(0.0f));
+  for (std::size_t i = 0; bricksValid && i < nb; ++i)
+    ranges[i] = glm::vec2(g.minValue[i], g.maxValue[i]);
+  if (bricksValid) {
+    tex.brickCount_ = g.count;
+    tex.brickSize_ = g.brickSize;
+  }
+  const VkDeviceSize rangeBytes = ranges.size() * sizeof(glm::vec2);
+  auto bricks =
+      Buffer::create(device, allocator, rangeBytes,
+                     VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                     MemoryUsage::DeviceLocal, "volume brick ranges");
+  if (!bricks) return bricks.error();
+  TV_TRY(bricks->write(device, allocator, 0, ranges.data(), rangeBytes));
+  tex.bricks_ = std::move(*bricks);
+
+  // The pre-integration table, written by prepare() when needed.
+  const int n = PreintegrationTable::kDefaultSize;
+  auto table = Buffer::create(device, allocator, VkDeviceSize(n) * n * sizeof(glm::vec4),
+                              VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUsage::Upload,
+                              "pre-integration table");
+  if (!table) return table.error();
+  std::memset(table->mapped(), 0, table->size());
+  tex.table_ = std::move(*table);
+  auto [vlo, vhi] = volume.valueRange();
+  tex.valueMin_ = vlo;
+  tex.valueMax_ = vhi;
 
   VkSamplerCreateInfo s{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
   s.magFilter = s.minFilter = tex.hardwareFilter_ ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
@@ -125,6 +242,32 @@ Result<VolumeTexture> VolumeTexture::upload(const Device& device, MemoryAllocato
   tex.sampler_ = DeviceHandle<VkSampler>(device.handle(), sampler, vkDestroySampler);
   device.setName(sampler, VK_OBJECT_TYPE_SAMPLER, "volume sampler");
   return tex;
+}
+
+void VolumeTexture::prepare(const RenderParams& p, double minSpacing, MarchUniforms& u) {
+  const bool preintegrated = p.mode == RenderMode::Dvr && p.preintegrated;
+  const double h = std::max(1e-6, p.stepVoxels) * minSpacing;
+  if (preintegrated) {
+    const int n = PreintegrationTable::kDefaultSize;
+    const PreintegrationTable::Key key{p.tfMin,    p.tfMax,   p.opacityScale, h,
+                                       minSpacing, valueMin_, valueMax_,      n};
+    if (tableCpu_.size == 0 || !(tableCpu_.key == key)) {
+      tableCpu_ = PreintegrationTable::build(p, h, minSpacing, valueMin_, valueMax_, n);
+      auto* dst = reinterpret_cast<glm::vec4*>(table_.mapped());
+      for (std::size_t i = 0; i < tableCpu_.entries.size(); ++i)
+        dst[i] = glm::vec4(tableCpu_.entries[i]);
+    }
+  }
+  u.bricks = glm::ivec4(glm::max(brickCount_, glm::ivec3(1)), brickSize_);
+  u.flags = glm::ivec4(p.emptySpaceSkipping && hasBricks() ? 1 : 0, preintegrated ? 1 : 0,
+                       p.constantThickness ? 1 : 0, 0);
+  const PreintegrationTable& t = tableCpu_;
+  u.preint = preintegrated ? glm::vec4(float(t.vMin), float(double(t.size - 1) / (t.vMax - t.vMin)),
+                                       float(t.size), float(t.step))
+                           : glm::vec4(0.0f, 1.0f, 2.0f, 1.0f);
+  u.pieceGrid = glm::ivec4(pieceGrid_, pieceCount());
+  u.pieceCells = glm::ivec4(pieceCells_, 0);
+  u.thickness = glm::vec4(float(kMaxThicknessScale), 0.0f, 0.0f, 0.0f);
 }
 
 }  // namespace thinvol::gpu

@@ -58,7 +58,8 @@ glm::vec4 finiteOrZero(const glm::dvec4& c, CpuRenderStats& stats) {
 }
 
 // The shell's per-vertex overlay at a fragment, over the rendered colour.
-glm::dvec4 withOverlay(const Shell& shell, const Face& f, const glm::dvec3& w, const glm::dvec4& c) {
+glm::dvec4 withOverlay(const Shell& shell, const Face& f, const glm::dvec3& w,
+                       const glm::dvec4& c) {
   if (shell.overlay.empty()) return c;
   glm::dvec4 o = w.x * glm::dvec4(shell.overlay[f[0]]) + w.y * glm::dvec4(shell.overlay[f[1]]) +
                  w.z * glm::dvec4(shell.overlay[f[2]]);
@@ -74,6 +75,7 @@ ImageRGBA renderThinCpu(const Volume& volume, const Shell& shell, const Camera& 
   // M_flat is the proxy geometry: the view ray's hit on it gives the fragment
   // (face and barycentrics), as rasterising M_flat does on the GPU.
   TriangleBvh proxy(shell.mesh.flat, shell.mesh.faces);
+  const PreintegrationTable table = preintegrationFor(volume, params);
   forEachRow(camera.height, options, stats, [&](int y, CpuRenderStats& st) {
     for (int x = 0; x < camera.width; ++x) {
       Ray ray = camera.pixelRay(x, y);
@@ -92,6 +94,11 @@ ImageRGBA renderThinCpu(const Volume& volume, const Shell& shell, const Camera& 
       glm::dvec3 r = glm::normalize(transformRay(cp, ray.direction));
       double front = w.x * shell.front[f[0]] + w.y * shell.front[f[1]] + w.z * shell.front[f[2]];
       double back = w.x * shell.back[f[0]] + w.y * shell.back[f[1]] + w.z * shell.back[f[2]];
+      if (params.constantThickness) {
+        const double k = constantThicknessScale(glm::dot(r, cp.n));
+        front *= k;
+        back *= k;
+      }
       // Eq. (8) with ℓ⁻ = -front, ℓ⁺ = back (spec §2), clipped to the volume.
       SegmentRay seg = makeSegmentRay(volume, p, r);
       seg.front = std::max(0.0, front);
@@ -101,7 +108,7 @@ ImageRGBA renderThinCpu(const Volume& volume, const Shell& shell, const Camera& 
         image.at(x, y) = finiteOrZero(withOverlay(shell, f, w, glm::dvec4(0.0)), st);
         continue;
       }
-      SegmentResult res = marchSegment(volume, params, seg, t0, t1, st.samples);
+      SegmentResult res = marchSegment(volume, params, seg, t0, t1, st.samples, &table);
       image.at(x, y) = finiteOrZero(withOverlay(shell, f, w, res.color), st);
     }
   });
@@ -116,6 +123,7 @@ ImageRGBA renderClassicalCpu(const Volume& volume, const Shell* shell, const Cam
   if (shell && params.drawSurface)
     surface = std::make_unique<TriangleBvh>(shell->mesh.curved, shell->mesh.faces);
   const glm::dvec3 surfaceColor(0.85, 0.65, 0.25);
+  const PreintegrationTable table = preintegrationFor(volume, params);
   forEachRow(camera.height, options, stats, [&](int y, CpuRenderStats& st) {
     for (int x = 0; x < camera.width; ++x) {
       Ray ray = camera.pixelRay(x, y);
@@ -129,7 +137,7 @@ ImageRGBA renderClassicalCpu(const Volume& volume, const Shell* shell, const Cam
       TriangleHit hit;
       bool onSurface = surface && surface->intersect(ray, t0, t1, hit);
       double tEnd = onSurface ? hit.t : t1;
-      SegmentResult res = marchSegment(volume, params, seg, t0, tEnd, st.samples);
+      SegmentResult res = marchSegment(volume, params, seg, t0, tEnd, st.samples, &table);
       glm::dvec4 c = res.color;
       if (onSurface && !res.opaque) {
         const Face& f = shell->mesh.faces[hit.face];

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "scene/Check.hpp"
+
 namespace thinvol {
 
 SegmentRay makeSegmentRay(const Volume& v, const glm::dvec3& anchor, const glm::dvec3& dir) {
@@ -65,8 +67,15 @@ glm::dvec4 isoColor(const Volume& v, const RenderParams& p, const SegmentRay& r,
 
 }  // namespace
 
+PreintegrationTable preintegrationFor(const Volume& v, const RenderParams& p) {
+  if (p.mode != RenderMode::Dvr || !p.preintegrated) return {};
+  auto [lo, hi] = v.valueRange();
+  return PreintegrationTable::build(p, std::max(1e-6, p.stepVoxels) * v.minSpacing(),
+                                    v.minSpacing(), lo, hi);
+}
+
 SegmentResult marchSegment(const Volume& v, const RenderParams& p, const SegmentRay& r, double t0,
-                           double t1, std::uint64_t& samples) {
+                           double t1, std::uint64_t& samples, const PreintegrationTable* table) {
   SegmentResult out;
   double len = t1 - t0;
   if (!(len > 1e-12)) return out;  // zero-length or inverted segment: nothing to sample
@@ -75,6 +84,36 @@ SegmentResult marchSegment(const Volume& v, const RenderParams& p, const Segment
   // number of steps on the same n as the GPU pass (which uses the same guard).
   long n = std::max(1L, long(std::ceil(len / h - 1e-4)));
   double dt = len / double(n);
+
+  if (p.mode == RenderMode::Dvr && p.preintegrated) {
+    // The samples post-classification takes (the n step midpoints) and the
+    // two segment ends; each slab between consecutive ones (dt long, dt / 2
+    // at the ends) is looked up in the table from its two end values.
+    CHECK_MSG(table && table->size > 0, "preintegrated dvr needs its table");
+    glm::dvec3 c(0.0);
+    double a = 0.0;
+    auto composite = [&](const glm::dvec4& e) {
+      c += (1.0 - a) * glm::dvec3(e);
+      a += (1.0 - a) * e.a;
+      return a >= p.earlyTerminationAlpha;
+    };
+    double front = sampleAt(v, r, t0 + 0.5 * dt);
+    samples += 2;
+    bool done = composite(table->lookup(sampleAt(v, r, t0), front, 0.5 * dt));
+    for (long k = 0; k + 1 < n && !done; ++k) {
+      double back = sampleAt(v, r, t0 + (k + 1.5) * dt);
+      ++samples;
+      done = composite(table->lookup(front, back, dt));
+      front = back;
+    }
+    if (!done) {
+      ++samples;
+      done = composite(table->lookup(front, sampleAt(v, r, t1), 0.5 * dt));
+    }
+    out.opaque = done;
+    out.color = glm::dvec4(c, a);
+    return out;
+  }
 
   if (p.mode == RenderMode::Dvr) {
     // Opacity per voxel length, corrected for the actual step (dt / spacing).

@@ -6,6 +6,7 @@
 
 #include <glm/glm.hpp>
 
+#include "scene/Preintegration.hpp"
 #include "scene/RenderParams.hpp"
 #include "scene/Volume.hpp"
 
@@ -38,9 +39,15 @@ struct SegmentResult {
 // Samples t in [t0, t1] in the given mode. DVR and MIP take n = ceil(L / h)
 // samples at the midpoints of n equal steps (h = stepVoxels * min spacing);
 // iso takes the n + 1 step ends, the first at or above the iso value wins,
-// refined by bisection and shaded with the gradient.
+// refined by bisection and shaded with the gradient. dvr with
+// p.preintegrated takes the same n samples and the two segment ends, and
+// looks the slab between two consecutive ones up in table (required then).
 SegmentResult marchSegment(const Volume& v, const RenderParams& p, const SegmentRay& r, double t0,
-                           double t1, std::uint64_t& samples);
+                           double t1, std::uint64_t& samples,
+                           const PreintegrationTable* table = nullptr);
+
+// The table marchSegment needs for p (dvr with p.preintegrated), else empty.
+PreintegrationTable preintegrationFor(const Volume& v, const RenderParams& p);
 
 // Headlight shading factor of a surface with normal n seen along dir.
 inline double headlight(const glm::dvec3& n, const glm::dvec3& dir) {

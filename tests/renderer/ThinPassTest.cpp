@@ -246,14 +246,8 @@ TEST_F(ThinPassTest, MemoryAllocatorSubAllocatesAndCoalesces) {
   EXPECT_EQ(alloc.stats().used, 0u);
 }
 
-TEST_F(ThinPassTest, VolumeBeyondTheImageLimitIsAnError) {
-  const std::uint32_t maxDim = renderer_->device().properties().limits.maxImageDimension3D;
-  Volume v(glm::ivec3(int(maxDim) + 1, 1, 1), VoxelType::U8);
-  auto r = renderer_->setVolume(v);
-  ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message().find("bricking not implemented yet"), std::string::npos)
-      << r.error().message();
-}
+// A volume beyond the image limit is split into texture pieces: see
+// BrickingTest.cpp.
 
 }  // namespace
 }  // namespace thinvol::gpu

@@ -77,6 +77,15 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o) {
   cmd.add_flag("--clamp-crossing", o.clampCrossing,
                "Limit front/back to 0.9 of the focal distance where transformed rays cross")
       ->group("Rendering");
+  cmd.add_flag("--preintegrated", o.preintegrated,
+               "dvr with a pre-integrated transfer function (slabs between samples)")
+      ->group("Rendering");
+  cmd.add_flag("--constant-thickness", o.constantThickness,
+               "Thin view: scale front/back by 1/|cos| of the view angle (at most 4x)")
+      ->group("Rendering");
+  cmd.add_flag("--no-ess", o.noEss,
+               "Turn empty-space skipping off (same image, for timing comparisons)")
+      ->group("Rendering");
 }
 
 namespace {
@@ -136,6 +145,13 @@ Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene)
   p.isoRefinement = config->isoRefinement;
   p.opacityScale = config->opacityScale;
   p.drawSurface = !o.noSurface;
+  p.preintegrated = o.preintegrated;
+  p.constantThickness = o.constantThickness;
+  p.emptySpaceSkipping = !o.noEss;
+  if (o.preintegrated && p.mode != RenderMode::Dvr)
+    return badInput("--preintegrated", "only applies to --mode dvr");
+  if (o.constantThickness && o.context)
+    return badInput("--constant-thickness", "only applies to the thin view; drop --context");
   r.front = o.front.value_or(meta ? meta->front : 2.0 * minSpacing);
   r.back = o.back.value_or(meta ? meta->back : 2.0 * minSpacing);
   r.context = o.context;

@@ -32,6 +32,9 @@ struct ViewOptions {
   bool backface = false;
   std::string overlay;  // "", "distortion" or "crossing" (thin view)
   bool clampCrossing = false;
+  bool preintegrated = false;      // dvr with the pre-integrated table
+  bool constantThickness = false;  // thin view: front/back scaled by 1/|r̄·n̄|
+  bool noEss = false;              // empty-space skipping off
 };
 
 void addViewOptions(CLI::App& cmd, ViewOptions& o);

@@ -30,6 +30,9 @@ struct RendererOptions {
   DeviceOptions device;
   // See ThinPass::setHardwareTrilinear: off, the GPU equals the CPU reference.
   bool hardwareTrilinear = false;
+  // Bricking limits of one volume texture piece (0: the device's); tests
+  // lower them to force a split.
+  VolumeTextureLimits volumeLimits;
 };
 
 struct GpuRenderStats {
@@ -43,8 +46,9 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  // Uploads the volume (replacing the previous one). Unsupported "volume too
-  // large for the GPU (bricking not implemented yet)" when it does not fit.
+  // Uploads the volume (replacing the previous one), split into texture
+  // pieces when it exceeds one texture's limits. Unsupported "volume too
+  // large for the GPU: ..." when even the pieces do not fit.
   Result<void> setVolume(const Volume& volume);
   // Uploads the shell (after setVolume: curved positions are stored relative
   // to the volume centre).
@@ -62,6 +66,8 @@ class Renderer {
   Result<ImageRGBA> renderClassical(const Camera& camera, const RenderParams& params,
                                     GpuRenderStats* stats = nullptr);
 
+  // Texture pieces the current volume is split into (1 unless bricked).
+  int volumePieces() const { return volume_ ? volume_->pieceCount() : 0; }
   const Instance& instance() const { return *instance_; }
   const Device& device() const { return *device_; }
   std::string deviceName() const { return device_->properties().deviceName; }
@@ -78,6 +84,7 @@ class Renderer {
   std::optional<VolumeTexture> volume_;
   std::optional<ShellGeometry> shell_;
   std::optional<OffscreenTarget> target_;
+  VolumeTextureLimits volumeLimits_;
 
   Result<void> ensureTarget(const Camera& camera);
 

@@ -1,6 +1,8 @@
 // Render settings shared by the CPU reference and the GPU renderer (spec §3).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <optional>
 #include <string_view>
 
@@ -45,6 +47,16 @@ struct RenderParams {
 inline double tfRamp(double value, double tfMin, double tfMax) {
   double s = (value - tfMin) / (tfMax > tfMin ? tfMax - tfMin : 1e-30);
   return s < 0.0 ? 0.0 : (s > 1.0 ? 1.0 : s);
+}
+
+// --constant-thickness: the thin view's segment [-front, back] is scaled by
+// 1 / |r·n| (r the unit transformed ray, n the frame normal, so r·n = r̄·n̄),
+// which keeps the slab between the offset surfaces at ±front/back whatever
+// the view angle. Clamped to kMaxThicknessScale (|r·n| >= 1/4, 75.5°): at
+// grazing incidence the segment would grow without bound.
+constexpr double kMaxThicknessScale = 4.0;
+inline double constantThicknessScale(double cosine) {
+  return 1.0 / std::max(std::abs(cosine), 1.0 / kMaxThicknessScale);
 }
 
 }  // namespace thinvol

@@ -1,0 +1,102 @@
+// Empty-space skipping (RenderParams::emptySpaceSkipping) leaves the image
+// unchanged: every mode × every phantom, thin (--fit and an oblique
+// perspective view, dvr and iso) and classical views, post-classified and pre-integrated
+// dvr, ESS on vs off equal to 1e-6 per channel. A transfer function that
+// makes every brick empty gives an empty picture either way, and a window
+// that leaves every brick non-empty changes nothing.
+#include <gtest/gtest.h>
+
+#include "MarchTestUtil.hpp"
+#include "RendererTestUtil.hpp"
+#include "renderer/Renderer.hpp"
+
+namespace thinvol::gpu {
+namespace {
+
+using namespace thinvol::test;
+
+constexpr double kMaxDiff = 1e-6;
+
+class SkippingTest : public ValidatedRendererTest {
+ protected:
+  // Renders with skipping on and off; returns the "on" image.
+  ImageRGBA expectSame(const Camera& cam, RenderParams p, bool thin, const std::string& name) {
+    p.emptySpaceSkipping = true;
+    auto on = thin ? renderer_->renderThin(cam, p) : renderer_->renderClassical(cam, p);
+    p.emptySpaceSkipping = false;
+    auto off = thin ? renderer_->renderThin(cam, p) : renderer_->renderClassical(cam, p);
+    EXPECT_TRUE(on.ok() && off.ok()) << name;
+    if (!on.ok() || !off.ok()) return {};
+    const double d = maxChannelDiff(*on, *off);
+    std::printf("  %-36s ess on vs off: max %.2e  coverage %.2f\n", name.c_str(), d,
+                coverage(*off));
+    EXPECT_LE(d, kMaxDiff) << name;
+    return std::move(*on);
+  }
+};
+
+class SkippingPhantomTest : public SkippingTest,
+                            public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(SkippingPhantomTest, ImageIsUnchangedInEveryModeAndView) {
+  const Phantom& ph = cachedPhantom(GetParam());
+  Shell shell = phantomShell(ph);
+  ASSERT_TRUE(renderer_->setVolume(ph.volume).ok());
+  ASSERT_TRUE(renderer_->setShell(shell).ok());
+  const Camera fit = fitCamera(shell, 80), oblique = obliqueCamera(shell, 48, 36);
+  const Camera classical = classicalTestCamera(ph.volume);
+  for (RenderMode m : kAllModes) {
+    const std::string name = GetParam() + "_" + std::string(toString(m));
+    RenderParams p = phantomParams(ph, m);
+    ImageRGBA img = expectSame(fit, p, true, name + "_fit");
+    EXPECT_GT(coverage(img), 0.01) << name << ": nothing drawn";
+    expectSame(classical, p, false, name + "_context");
+    if (m == RenderMode::Dvr || m == RenderMode::Iso)
+      expectSame(oblique, p, true, name + "_oblique");
+    p.drawSurface = false;
+    if (m == RenderMode::Dvr || m == RenderMode::Mip)
+      expectSame(classical, p, false, name + "_context_volume");
+  }
+  RenderParams p = phantomParams(ph, RenderMode::Dvr);
+  p.preintegrated = true;
+  expectSame(fit, p, true, GetParam() + "_preintegrated_fit");
+  p.drawSurface = false;
+  expectSame(classical, p, false, GetParam() + "_preintegrated_context");
+  // A finer step (more samples per brick) and a window above most bricks.
+  p = phantomParams(ph, RenderMode::Dvr);
+  p.stepVoxels = 0.2;
+  p.tfMin = 0.5 * (ph.meta.tfMin + ph.meta.tfMax);
+  p.drawSurface = false;
+  expectSame(classical, p, false, GetParam() + "_narrow_window_context");
+}
+
+INSTANTIATE_TEST_SUITE_P(Phantoms, SkippingPhantomTest,
+                         ::testing::Values("scroll", "papyrus", "dome", "battery"),
+                         [](const auto& info) { return info.param; });
+
+TEST_F(SkippingTest, WindowAboveEveryBrickGivesAnEmptyPicture) {
+  const Phantom& ph = cachedPhantom("dome");
+  ASSERT_TRUE(renderer_->setVolume(ph.volume).ok());
+  Camera cam = classicalTestCamera(ph.volume);
+  RenderParams p = phantomParams(ph, RenderMode::Dvr);
+  p.drawSurface = false;
+  auto [lo, hi] = ph.volume.valueRange();
+  p.tfMin = hi;  // every value <= tfMin: transparent
+  p.tfMax = hi + 10.0;
+  ImageRGBA img = expectSame(cam, p, false, "dome_window_above_max");
+  EXPECT_EQ(coverage(img), 0.0);
+  p.mode = RenderMode::Iso;
+  p.iso = hi + 1.0;
+  img = expectSame(cam, p, false, "dome_iso_above_max");
+  EXPECT_EQ(coverage(img), 0.0);
+  // A window below every value: no brick is empty, skipping never applies.
+  p.mode = RenderMode::Dvr;
+  p.tfMin = lo - 20.0;
+  p.tfMax = hi;
+  p.opacityScale = 0.05;
+  img = expectSame(cam, p, false, "dome_window_below_min");
+  EXPECT_GT(coverage(img), 0.15);  // the volume box's share of the picture
+}
+
+}  // namespace
+}  // namespace thinvol::gpu
