@@ -68,8 +68,11 @@ vec4 marchSegment(Segment s, float t0, float t1) {
   // ulp, and len / h = k (exactly, in double) must still give k steps.
   int n = max(1, int(ceil(len / h - 1e-4)));
   float dt = len / float(n);
+  // Skipping pays only on segments longer than a brick (not the thin
+  // view's usual few voxels, where the checks would cost more than they save).
+  bool skip = essOn() && len * length(s.dirIdx) > float(P.ext.bricks.w);
 
-  if (P.mode.x == kModeDvr && P.ext.flags.y != 0) return marchPreintegrated(s, t0, t1, n, dt);
+  if (P.mode.x == kModeDvr && P.ext.flags.y != 0) return marchPreintegrated(s, t0, t1, n, dt, skip);
 
   if (P.mode.x == kModeDvr) {
     // Opacity per voxel length, corrected for the actual step.
@@ -80,7 +83,7 @@ vec4 marchSegment(Segment s, float t0, float t1) {
       float tk = t0 + (float(k) + 0.5) * dt;
       // Empty-space skipping: the whole steps whose samples lie in a brick
       // the transfer function maps to zero opacity.
-      if (essOn() && dvrEmpty(brickRange(s, tk))) {
+      if (skip && dvrEmpty(brickRange(s, tk))) {
         int kn = nextOutside(s, tk, k, t0, dt, 0.5);
         if (kn > k + 1) {
           k = kn - 1;  // ++k follows
@@ -103,7 +106,7 @@ vec4 marchSegment(Segment s, float t0, float t1) {
     for (int k = 0; k < n; ++k) {
       float tk = t0 + (float(k) + 0.5) * dt;
       // Skipping: bricks whose maximum cannot raise the current one.
-      if (essOn() && paddedMax(brickRange(s, tk)) <= vmax) {
+      if (skip && paddedMax(brickRange(s, tk)) <= vmax) {
         int kn = nextOutside(s, tk, k, t0, dt, 0.5);
         if (kn > k + 1) {
           k = kn - 1;
@@ -123,7 +126,7 @@ vec4 marchSegment(Segment s, float t0, float t1) {
     float t = t0 + float(k) * dt;
     // Skipping: step ends in bricks whose maximum is below the iso value;
     // prevT stays the last step end below it, as without skipping.
-    if (essOn() && paddedMax(brickRange(s, t)) < P.tf.z) {
+    if (skip && paddedMax(brickRange(s, t)) < P.tf.z) {
       int kn = min(nextOutside(s, t, k, t0, dt, 0.0), n + 1);
       if (kn > k + 1) {
         k = kn - 1;

@@ -30,7 +30,7 @@ vec4 preintLookup(float front, float back, float dt) {
 // The n step midpoints (post-classification's samples) and the two segment
 // ends t0, t1; the slab between two consecutive ones (dt, dt / 2 at the
 // ends) looked up from its end values.
-vec4 marchPreintegrated(Segment s, float t0, float t1, int n, float dt) {
+vec4 marchPreintegrated(Segment s, float t0, float t1, int n, float dt, bool skip) {
   vec3 c = vec3(0.0);
   float a = 0.0;
   float front = sampleAt(s, t0 + 0.5 * dt);
@@ -43,7 +43,7 @@ vec4 marchPreintegrated(Segment s, float t0, float t1, int n, float dt) {
     float tk = t0 + (float(k) + 0.5) * dt;
     // Samples k .. kn-1 in bricks below the window: the slabs between them
     // are transparent; the slab from kn-1 to kn is looked up as usual.
-    if (essOn() && dvrEmpty(brickRange(s, tk))) {
+    if (skip && dvrEmpty(brickRange(s, tk))) {
       int kn = nextOutside(s, tk, k, t0, dt, 0.5);
       if (kn - 1 > k) {
         k = kn - 2;  // ++k follows

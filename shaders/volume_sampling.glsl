@@ -13,6 +13,8 @@ layout(set = 0, binding = 1) uniform sampler3D volumeTex[kMaxVolumePieces];
 
 // True for formats without linear filtering: interpolate eight texels here.
 layout(constant_id = 0) const bool kShaderTrilinear = false;
+// True for a volume in several texture pieces (the pipeline's variant).
+layout(constant_id = 1) const bool kPieces = false;
 
 // Constant indices only: no descriptor-indexing features needed.
 #define THINVOL_PIECE_SWITCH(piece, EXPR) \
@@ -27,41 +29,57 @@ layout(constant_id = 0) const bool kShaderTrilinear = false;
     default: EXPR(7); break;              \
   }
 
-float sampleIndex(vec3 idx) {
-  ivec3 d = ivec3(P.dims.xyz);
-  idx = clamp(idx, vec3(0.0), vec3(d - 1));
+// The eight texels around idx in one texture, interpolated in float.
+#define THINVOL_TRILINEAR(k, i0, i1, f)                                                   \
+  mix(mix(mix(texelFetch(volumeTex[k], i0, 0).r,                                          \
+              texelFetch(volumeTex[k], ivec3(i1.x, i0.y, i0.z), 0).r, f.x),               \
+          mix(texelFetch(volumeTex[k], ivec3(i0.x, i1.y, i0.z), 0).r,                     \
+              texelFetch(volumeTex[k], ivec3(i1.x, i1.y, i0.z), 0).r, f.x),               \
+          f.y),                                                                           \
+      mix(mix(texelFetch(volumeTex[k], ivec3(i0.x, i0.y, i1.z), 0).r,                     \
+              texelFetch(volumeTex[k], ivec3(i1.x, i0.y, i1.z), 0).r, f.x),               \
+          mix(texelFetch(volumeTex[k], ivec3(i0.x, i1.y, i1.z), 0).r,                     \
+              texelFetch(volumeTex[k], i1, 0).r, f.x),                                    \
+          f.y),                                                                           \
+      f.z)
+
+// Several pieces: the one holding the cell (float division, robust: the
+// numerator g0 + 0.5 is never within 0.5 / cells of a multiple).
+float samplePieces(vec3 idx, ivec3 d) {
   ivec3 g0 = min(ivec3(floor(idx)), d - 1);
-  // The piece holding the cell, and the cell's start in it.
-  ivec3 pc = min(g0 / P.ext.pieceCells.xyz, P.ext.pieceGrid.xyz - 1);
+  ivec3 pc = min(ivec3(floor((vec3(g0) + 0.5) / vec3(P.ext.pieceCells.xyz))),
+                 P.ext.pieceGrid.xyz - 1);
   int piece = (pc.z * P.ext.pieceGrid.y + pc.y) * P.ext.pieceGrid.x + pc.x;
   ivec3 start = pc * P.ext.pieceCells.xyz;
+  float v;
   if (kShaderTrilinear) {
     ivec3 i0 = g0 - start;
     ivec3 i1 = min(g0 + 1, d - 1) - start;
     vec3 f = idx - vec3(g0);
-    float c000, c100, c010, c110, c001, c101, c011, c111;
-#define THINVOL_FETCH8(k)                                           \
-  c000 = texelFetch(volumeTex[k], i0, 0).r;                         \
-  c100 = texelFetch(volumeTex[k], ivec3(i1.x, i0.y, i0.z), 0).r;    \
-  c010 = texelFetch(volumeTex[k], ivec3(i0.x, i1.y, i0.z), 0).r;    \
-  c110 = texelFetch(volumeTex[k], ivec3(i1.x, i1.y, i0.z), 0).r;    \
-  c001 = texelFetch(volumeTex[k], ivec3(i0.x, i0.y, i1.z), 0).r;    \
-  c101 = texelFetch(volumeTex[k], ivec3(i1.x, i0.y, i1.z), 0).r;    \
-  c011 = texelFetch(volumeTex[k], ivec3(i0.x, i1.y, i1.z), 0).r;    \
-  c111 = texelFetch(volumeTex[k], i1, 0).r
-    THINVOL_PIECE_SWITCH(piece, THINVOL_FETCH8)
-#undef THINVOL_FETCH8
-    float c00 = mix(c000, c100, f.x), c10 = mix(c010, c110, f.x);
-    float c01 = mix(c001, c101, f.x), c11 = mix(c011, c111, f.x);
-    return mix(mix(c00, c10, f.y), mix(c01, c11, f.y), f.z) * P.dims.w;
-  }
-  // Texel centres at (i + 0.5) / dim; clamp-to-edge = the CPU's clamp.
-  float v;
+#define THINVOL_PIECE_TRILINEAR(k) v = THINVOL_TRILINEAR(k, i0, i1, f)
+    THINVOL_PIECE_SWITCH(piece, THINVOL_PIECE_TRILINEAR)
+#undef THINVOL_PIECE_TRILINEAR
+  } else {
 #define THINVOL_FILTER(k) \
   v = texture(volumeTex[k], (idx - vec3(start) + 0.5) / vec3(textureSize(volumeTex[k], 0))).r
-  THINVOL_PIECE_SWITCH(piece, THINVOL_FILTER)
+    THINVOL_PIECE_SWITCH(piece, THINVOL_FILTER)
 #undef THINVOL_FILTER
-  return v * P.dims.w;
+  }
+  return v;
+}
+
+float sampleIndex(vec3 idx) {
+  ivec3 d = ivec3(P.dims.xyz);
+  idx = clamp(idx, vec3(0.0), vec3(d - 1));
+  if (kPieces) return samplePieces(idx, d) * P.dims.w;
+  if (kShaderTrilinear) {
+    ivec3 i0 = min(ivec3(floor(idx)), d - 1);
+    ivec3 i1 = min(i0 + 1, d - 1);
+    vec3 f = idx - vec3(i0);
+    return THINVOL_TRILINEAR(0, i0, i1, f) * P.dims.w;
+  }
+  // Texel centres at (i + 0.5) / dim; clamp-to-edge = the CPU's clamp.
+  return texture(volumeTex[0], (idx + 0.5) / P.dims.xyz).r * P.dims.w;
 }
 
 // Central differences half a voxel either side along each index axis, then

@@ -140,10 +140,9 @@ ClassicalPass::ClassicalPass(const Device& device, MemoryAllocator& allocator)
 ClassicalPass::~ClassicalPass() = default;
 
 VkPipeline ClassicalPass::makePipeline(bool surface, bool manualFilter) {
-  // Specialisation constant 0 of volume_sampling.glsl: shader trilinear.
-  VkBool32 manual = manualFilter ? VK_TRUE : VK_FALSE;
-  VkSpecializationMapEntry entry{0, 0, sizeof(VkBool32)};
-  VkSpecializationInfo spec{1, &entry, sizeof(manual), &manual};
+  // Specialisation constants 0 and 1 of volume_sampling.glsl (VolumeBindings.hpp).
+  VolumeSpecialization specialization(manualFilter, pieces_);
+  const VkSpecializationInfo& spec = specialization.info;
   std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
   stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
@@ -223,7 +222,7 @@ VkPipeline ClassicalPass::makePipeline(bool surface, bool manualFilter) {
 }
 
 VkPipeline ClassicalPass::volumePipeline(bool manualFilter) {
-  DeviceHandle<VkPipeline>& slot = volumePipelines_[manualFilter ? 1 : 0];
+  DeviceHandle<VkPipeline>& slot = volumePipelines_[(manualFilter ? 1 : 0) + (pieces_ ? 2 : 0)];
   if (!slot)
     slot = DeviceHandle<VkPipeline>(device_.handle(), makePipeline(false, manualFilter),
                                     vkDestroyPipeline);
@@ -232,6 +231,7 @@ VkPipeline ClassicalPass::volumePipeline(bool manualFilter) {
 
 void ClassicalPass::bind(const VolumeTexture& volume, const ShellGeometry* shell) {
   manualFilter_ = !(hardwareTrilinear_ && volume.hardwareFilter());
+  pieces_ = volume.pieceCount() > 1;
   VkDescriptorBufferInfo ub{uniforms_.handle(), 0, sizeof(ClassicalUniforms)};
   const auto img = volumePieceInfos(volume);
   const VkDescriptorBufferInfo bricks = volume.brickRanges(), table = volume.preintegration();

@@ -97,14 +97,12 @@ ThinPass::ThinPass(const Device& device, MemoryAllocator& allocator) : device_(d
 ThinPass::~ThinPass() = default;
 
 VkPipeline ThinPass::pipeline(bool manualFilter) {
-  DeviceHandle<VkPipeline>& slot = pipelines_[manualFilter ? 1 : 0];
+  DeviceHandle<VkPipeline>& slot = pipelines_[(manualFilter ? 1 : 0) + (pieces_ ? 2 : 0)];
   if (slot) return slot.get();
 
-  // Specialisation constant 0: interpolate the eight texels in the shader
-  // (formats without linear filtering).
-  VkBool32 manual = manualFilter ? VK_TRUE : VK_FALSE;
-  VkSpecializationMapEntry entry{0, 0, sizeof(VkBool32)};
-  VkSpecializationInfo spec{1, &entry, sizeof(manual), &manual};
+  // Specialisation constants 0 and 1 (VolumeBindings.hpp).
+  VolumeSpecialization specialization(manualFilter, pieces_);
+  const VkSpecializationInfo& spec = specialization.info;
   std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
   stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
@@ -185,6 +183,7 @@ VkPipeline ThinPass::pipeline(bool manualFilter) {
 
 void ThinPass::bind(const VolumeTexture& volume, const ShellGeometry& shell) {
   manualFilter_ = !(hardwareTrilinear_ && volume.hardwareFilter());
+  pieces_ = volume.pieceCount() > 1;
   VkDescriptorBufferInfo ub{uniforms_.handle(), 0, sizeof(ThinUniforms)};
   const auto img = volumePieceInfos(volume);
   VkDescriptorBufferInfo sb{shell.faceNormals(), 0, shell.faceNormalsBytes()};

@@ -35,4 +35,19 @@ inline void writeVolumeExtras(VkWriteDescriptorSet& bricks, VkWriteDescriptorSet
   table.pBufferInfo = &tableInfo;
 }
 
+// Specialisation constants of shaders/volume_sampling.glsl: 0 interpolates
+// the eight texels in the shader, 1 picks among several texture pieces
+// (compiled out for one texture: even an unused branch slows llvmpipe 4x).
+struct VolumeSpecialization {
+  std::array<VkBool32, 2> values{};
+  std::array<VkSpecializationMapEntry, 2> entries{
+      {{0, 0, sizeof(VkBool32)}, {1, sizeof(VkBool32), sizeof(VkBool32)}}};
+  VkSpecializationInfo info{};
+  VolumeSpecialization(bool manualFilter, bool pieces) {
+    values = {manualFilter ? VK_TRUE : VK_FALSE, pieces ? VK_TRUE : VK_FALSE};
+    info = {std::uint32_t(entries.size()), entries.data(), sizeof(values), values.data()};
+  }
+  VolumeSpecialization(const VolumeSpecialization&) = delete;
+};
+
 }  // namespace thinvol::gpu

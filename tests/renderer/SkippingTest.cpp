@@ -1,9 +1,10 @@
 // Empty-space skipping (RenderParams::emptySpaceSkipping) leaves the image
-// unchanged: every mode × every phantom, thin (--fit and an oblique
-// perspective view, dvr and iso) and classical views, post-classified and pre-integrated
-// dvr, ESS on vs off equal to 1e-6 per channel. A transfer function that
-// makes every brick empty gives an empty picture either way, and a window
-// that leaves every brick non-empty changes nothing.
+// unchanged: every mode × every phantom, thin (--fit with the phantom's
+// front/back and with segments longer than a brick, where the thin pass
+// skips too; an oblique perspective view, dvr and iso) and classical views, post-classified and
+// pre-integrated dvr, ESS on vs off equal to 1e-6 per channel. A transfer function that makes every
+// brick empty gives an empty picture either way, and a window that leaves every brick non-empty
+// changes nothing.
 #include <gtest/gtest.h>
 
 #include "MarchTestUtil.hpp"
@@ -57,8 +58,16 @@ TEST_P(SkippingPhantomTest, ImageIsUnchangedInEveryModeAndView) {
     if (m == RenderMode::Dvr || m == RenderMode::Mip)
       expectSame(classical, p, false, name + "_context_volume");
   }
+  // Thin segments longer than a brick, where the thin pass skips too.
+  const double deep = 14.0 * ph.volume.minSpacing();
+  ASSERT_TRUE(renderer_->setShell(Shell::build(ph.mesh, deep, deep)).ok());
+  for (RenderMode m : kAllModes)
+    expectSame(fit, phantomParams(ph, m), true,
+               GetParam() + "_" + std::string(toString(m)) + "_deep_fit");
   RenderParams p = phantomParams(ph, RenderMode::Dvr);
   p.preintegrated = true;
+  expectSame(fit, p, true, GetParam() + "_preintegrated_deep_fit");
+  ASSERT_TRUE(renderer_->setShell(shell).ok());
   expectSame(fit, p, true, GetParam() + "_preintegrated_fit");
   p.drawSurface = false;
   expectSame(classical, p, false, GetParam() + "_preintegrated_context");

@@ -49,12 +49,13 @@ class ClassicalPass {
   DeviceHandle<VkShaderModule> surfaceVert_, surfaceFrag_, volumeVert_, volumeFrag_;
   DeviceHandle<VkPipeline> surfacePipeline_;
   // [0]: hardware trilinear filtering, [1]: eight texel fetches in the shader.
-  std::array<DeviceHandle<VkPipeline>, 2> volumePipelines_;
+  std::array<DeviceHandle<VkPipeline>, 4> volumePipelines_;  // + 2: several texture pieces
   DeviceHandle<VkDescriptorPool> pool_;
   VkDescriptorSet set_ = VK_NULL_HANDLE;
   Buffer uniforms_;
   DeviceHandle<VkQueryPool> queries_;
   bool manualFilter_ = true;
+  bool pieces_ = false;  // the volume in several texture pieces
   bool hardwareTrilinear_ = false;
   bool drawSurface_ = false;
   // The per-size attachments and the framebuffer over them and the target.

@@ -48,13 +48,15 @@ class ThinPass {
   DeviceHandle<VkDescriptorSetLayout> setLayout_;
   DeviceHandle<VkPipelineLayout> pipelineLayout_;
   DeviceHandle<VkShaderModule> vert_, frag_;
-  // [0]: hardware trilinear filtering, [1]: eight texel fetches in the shader.
-  std::array<DeviceHandle<VkPipeline>, 2> pipelines_;
+  // [0]: hardware trilinear filtering, [1]: eight texel fetches in the
+  // shader; + 2: a volume in several texture pieces.
+  std::array<DeviceHandle<VkPipeline>, 4> pipelines_;
   DeviceHandle<VkDescriptorPool> pool_;
   VkDescriptorSet set_ = VK_NULL_HANDLE;
   Buffer uniforms_;
   DeviceHandle<VkQueryPool> queries_;
   bool manualFilter_ = true;
+  bool pieces_ = false;
   bool hardwareTrilinear_ = false;
 
   VkPipeline pipeline(bool manualFilter);
