@@ -5,6 +5,10 @@
 // that needs more pieces than the shaders take is Unsupported.
 #include <gtest/gtest.h>
 
+#include <map>
+#include <memory>
+#include <tuple>
+
 #include "MarchTestUtil.hpp"
 #include "RendererTestUtil.hpp"
 #include "renderer/Renderer.hpp"
@@ -16,12 +20,13 @@ using namespace thinvol::test;
 
 // A second validated renderer whose volume pieces are at most 80 voxels
 // (or maxBytes) per piece.
-Renderer* splitRenderer(std::uint32_t maxDim, VkDeviceSize maxBytes) {
-  static std::map<std::pair<std::uint32_t, VkDeviceSize>, std::unique_ptr<Renderer>> cache;
-  auto& slot = cache[{maxDim, maxBytes}];
+Renderer* splitRenderer(std::uint32_t maxDim, VkDeviceSize maxBytes, bool hardware = false) {
+  static std::map<std::tuple<std::uint32_t, VkDeviceSize, bool>, std::unique_ptr<Renderer>> cache;
+  auto& slot = cache[{maxDim, maxBytes, hardware}];
   if (!slot) {
     RendererOptions o;
     o.instance.validation = true;
+    o.hardwareTrilinear = hardware;
     o.volumeLimits.maxDim = maxDim;
     o.volumeLimits.maxPieceBytes = maxBytes;
     auto r = Renderer::create(o);
@@ -82,6 +87,41 @@ TEST_F(BrickingTest, SplitByBytesRendersAsOneTexture) {
   Renderer* split = splitRenderer(0, 400 * 1000);
   ASSERT_NE(split, nullptr);
   expectSameAsUnsplit(*split, cachedPhantom("dome"), "dome_bytes");
+}
+
+// With hardware trilinear filtering (normalised coordinates in each piece,
+// clamp to edge at its faces) the split matches the unsplit hardware image
+// up to the filter's own weight quantisation (8 fractional bits on llvmpipe:
+// the same point has other coordinates in a piece, so a weight may round
+// the other way): RMSE <= 0.25/255.
+TEST_F(BrickingTest, HardwareFilteringAcrossSeamsEqualsOneTexture) {
+  Renderer* one = splitRenderer(0, 0, true);
+  Renderer* split = splitRenderer(80, 0, true);
+  ASSERT_TRUE(one && split);
+  const Phantom& ph = cachedPhantom("dome");
+  Shell shell = phantomShell(ph);
+  for (Renderer* r : {one, split}) {
+    ASSERT_TRUE(r->setVolume(ph.volume).ok());
+    ASSERT_TRUE(r->setShell(shell).ok());
+  }
+  EXPECT_EQ(one->volumePieces(), 1);
+  EXPECT_EQ(split->volumePieces(), 4);
+  const Camera fit = fitCamera(shell, 80), classical = classicalTestCamera(ph.volume);
+  for (RenderMode m : {RenderMode::Dvr, RenderMode::Iso}) {
+    RenderParams p = phantomParams(ph, m);
+    auto a = one->renderThin(fit, p), b = split->renderThin(fit, p);
+    auto c = one->renderClassical(classical, p), d = split->renderClassical(classical, p);
+    ASSERT_TRUE(a.ok() && b.ok() && c.ok() && d.ok());
+    const double thin = compareImages(*a, *b).rmse, context = compareImages(*c, *d).rmse;
+    std::printf("  hardware filtering, %s: split vs one texture rmse thin %.2e, classical %.2e\n",
+                std::string(toString(m)).c_str(), thin, context);
+    EXPECT_LE(thin, 0.25);  // 8-bit units
+    EXPECT_LE(context, 0.25);
+  }
+  for (Renderer* r : {one, split}) {
+    EXPECT_EQ(r->instance().warningCount(), 0u);
+    EXPECT_EQ(r->instance().errorCount(), 0u);
+  }
 }
 
 TEST_F(BrickingTest, VolumeJustOverTheImageLimitIsSplitInTwo) {
