@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "PassSetup.hpp"
+#include "VolumeBindings.hpp"
 #include "ThinUniforms.hpp"
 #include "ViewUniforms.hpp"
 #include "renderer/VulkanCheck.hpp"
@@ -73,16 +74,19 @@ ThinPass::ThinPass(const Device& device, MemoryAllocator& allocator) : device_(d
   renderPasses_[0] = colorRenderPass(device, 0);
   renderPasses_[1] = colorRenderPass(device, 0b11);
 
-  // Set 0: the uniforms, the volume, the curved face normals (by
-  // gl_PrimitiveID), the views (views.glsl).
-  std::array<VkDescriptorSetLayoutBinding, 4> bindings{};
+  // Set 0: the uniforms, the volume's pieces, the curved face normals (by
+  // gl_PrimitiveID), the views (views.glsl), the brick ranges (8) and the
+  // pre-integration table (9).
+  std::array<VkDescriptorSetLayoutBinding, 6> bindings{};
   bindings[0] = {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
                  VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
-  bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
-                 nullptr};
+  bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VolumeTexture::kMaxPieces,
+                 VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[2] = {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[3] = {4, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
                  VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  bindings[4] = volumeExtrasBinding(8);
+  bindings[5] = volumeExtrasBinding(9);
   DescriptorSetup descriptors = singleDescriptorSet(device, bindings, "thin pass");
   setLayout_ = std::move(descriptors.setLayout);
   pipelineLayout_ = std::move(descriptors.pipelineLayout);
@@ -105,14 +109,13 @@ ThinPass::ThinPass(const Device& device, MemoryAllocator& allocator) : device_(d
 ThinPass::~ThinPass() = default;
 
 VkPipeline ThinPass::pipeline(bool manualFilter, bool multiview) {
-  DeviceHandle<VkPipeline>& slot = pipelines_[multiview ? 1 : 0][manualFilter ? 1 : 0];
+  DeviceHandle<VkPipeline>& slot =
+      pipelines_[multiview ? 1 : 0][(manualFilter ? 1 : 0) + (pieces_ ? 2 : 0)];
   if (slot) return slot.get();
 
-  // Specialisation constant 0: interpolate the eight texels in the shader
-  // (formats without linear filtering).
-  VkBool32 manual = manualFilter ? VK_TRUE : VK_FALSE;
-  VkSpecializationMapEntry entry{0, 0, sizeof(VkBool32)};
-  VkSpecializationInfo spec{1, &entry, sizeof(manual), &manual};
+  // Specialisation constants 0 and 1 (VolumeBindings.hpp).
+  VolumeSpecialization specialization(manualFilter, pieces_);
+  const VkSpecializationInfo& spec = specialization.info;
   std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
   stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
@@ -195,12 +198,13 @@ VkPipeline ThinPass::pipeline(bool manualFilter, bool multiview) {
 
 void ThinPass::bind(const VolumeTexture& volume, const ShellGeometry& shell) {
   manualFilter_ = !(hardwareTrilinear_ && volume.hardwareFilter());
+  pieces_ = volume.pieceCount() > 1;
   VkDescriptorBufferInfo ub{uniforms_.handle(), 0, sizeof(ThinUniforms)};
-  VkDescriptorImageInfo img{volume.sampler(), volume.view(),
-                            VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  const auto img = volumePieceInfos(volume);
   VkDescriptorBufferInfo sb{shell.faceNormals(), 0, shell.faceNormalsBytes()};
   VkDescriptorBufferInfo vb{views_.handle(), 0, sizeof(ViewsUniforms)};
-  std::array<VkWriteDescriptorSet, 4> w{};
+  const VkDescriptorBufferInfo bricks = volume.brickRanges(), table = volume.preintegration();
+  std::array<VkWriteDescriptorSet, 6> w{};
   for (auto& x : w) {
     x.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
     x.dstSet = set_;
@@ -211,13 +215,15 @@ void ThinPass::bind(const VolumeTexture& volume, const ShellGeometry& shell) {
   w[0].pBufferInfo = &ub;
   w[1].dstBinding = 1;
   w[1].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-  w[1].pImageInfo = &img;
+  w[1].descriptorCount = std::uint32_t(img.size());
+  w[1].pImageInfo = img.data();
   w[2].dstBinding = 2;
   w[2].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
   w[2].pBufferInfo = &sb;
   w[3].dstBinding = 4;
   w[3].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
   w[3].pBufferInfo = &vb;
+  writeVolumeExtras(w[4], w[5], bricks, table);
   vkUpdateDescriptorSets(device_.handle(), std::uint32_t(w.size()), w.data(), 0, nullptr);
 }
 

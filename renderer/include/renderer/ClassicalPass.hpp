@@ -52,13 +52,15 @@ class ClassicalPass {
   DeviceHandle<VkDescriptorSetLayout> setLayout_;
   DeviceHandle<VkPipelineLayout> pipelineLayout_;
   DeviceHandle<VkShaderModule> surfaceVert_, surfaceGeom_, surfaceFrag_, volumeVert_, volumeFrag_;
-  // Indexed [multiview]; the volume's also [hardware trilinear, shader trilinear].
+  // Indexed [multiview]; the volume's also [0: hardware trilinear, 1: shader
+  // trilinear; + 2: a volume in several texture pieces].
   std::array<DeviceHandle<VkPipeline>, 2> surfacePipelines_;
-  std::array<std::array<DeviceHandle<VkPipeline>, 2>, 2> volumePipelines_;
+  std::array<std::array<DeviceHandle<VkPipeline>, 4>, 2> volumePipelines_;
   DeviceHandle<VkDescriptorPool> pool_;
   VkDescriptorSet set_ = VK_NULL_HANDLE;
   Buffer uniforms_, views_;
   bool manualFilter_ = true;
+  bool pieces_ = false;  // the volume in several texture pieces
   bool hardwareTrilinear_ = false;
   bool drawSurface_ = false;
   bool multiviewGeometry_ = false;  // multiviewGeometryShader: else stereo is two-pass

@@ -49,12 +49,14 @@ class ThinPass {
   DeviceHandle<VkDescriptorSetLayout> setLayout_;
   DeviceHandle<VkPipelineLayout> pipelineLayout_;
   DeviceHandle<VkShaderModule> vert_, frag_;
-  // [multiview][0: hardware trilinear filtering, 1: eight texel fetches in the shader].
-  std::array<std::array<DeviceHandle<VkPipeline>, 2>, 2> pipelines_;
+  // [multiview][0: hardware trilinear filtering, 1: eight texel fetches in the
+  // shader; + 2: a volume in several texture pieces].
+  std::array<std::array<DeviceHandle<VkPipeline>, 4>, 2> pipelines_;
   DeviceHandle<VkDescriptorPool> pool_;
   VkDescriptorSet set_ = VK_NULL_HANDLE;
   Buffer uniforms_, views_;
   bool manualFilter_ = true;
+  bool pieces_ = false;
   bool hardwareTrilinear_ = false;
   // Framebuffers of the current target: [0, 1] per layer, [2] multiview.
   std::array<DeviceHandle<VkFramebuffer>, 3> framebuffers_;
