@@ -4,9 +4,9 @@
 #include <cstring>
 
 #include "PassSetup.hpp"
-#include "VolumeBindings.hpp"
 #include "ThinUniforms.hpp"
 #include "ViewUniforms.hpp"
+#include "VolumeBindings.hpp"
 #include "renderer/VulkanCheck.hpp"
 // SPIR-V compiled at build time from shaders/thin.{vert,frag} (cmake/Shaders.cmake).
 #include "thin.frag.h"

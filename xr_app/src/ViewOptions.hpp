@@ -34,6 +34,7 @@ struct ViewOptions {
   bool clampCrossing = false;
   // Views and overlays of the classical view (views branch).
   bool wireframe = false;  // --wireframe: M_curv's edges in the classical view
+  // Marching options (ess branch).
   bool preintegrated = false;      // dvr with the pre-integrated table
   bool constantThickness = false;  // thin view: front/back scaled by 1/|r̄·n̄|
   bool noEss = false;              // empty-space skipping off
