@@ -22,5 +22,6 @@ thinvol_add_shaders(thinvol_renderer
           ${THINVOL_SHADER_DIR}/present.frag
   DEPENDS ${THINVOL_SHADER_DIR}/thin_common.glsl ${THINVOL_SHADER_DIR}/volume_sampling.glsl
           ${THINVOL_SHADER_DIR}/classical_common.glsl
-          ${THINVOL_SHADER_DIR}/march.glsl ${THINVOL_SHADER_DIR}/views.glsl
-          ${THINVOL_SHADER_DIR}/frames.glsl)
+          ${THINVOL_SHADER_DIR}/march.glsl ${THINVOL_SHADER_DIR}/march_params.glsl
+          ${THINVOL_SHADER_DIR}/skipping.glsl ${THINVOL_SHADER_DIR}/preintegration.glsl
+          ${THINVOL_SHADER_DIR}/views.glsl ${THINVOL_SHADER_DIR}/frames.glsl)

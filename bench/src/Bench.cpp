@@ -81,11 +81,11 @@ Result<BenchReport> runBench(const BenchConfig& config) {
   // The ratios this build cannot measure, each with the reason.
   const std::pair<const char*, const char*> missing[] = {
       {"ess_speedup_context",
-       "empty-space skipping is not in this build: the renderer does not read "
-       "RenderParams::emptySpaceSkipping yet (ess_context_detail has the times)"},
+       ctx.gpu ? "skipping changed the picture (ess_context_detail has the RMSE)"
+               : "no Vulkan device"},
       {"preintegration_step_gain",
-       ctx.gpu ? "pre-integration changes no image in this build (RenderParams::preintegrated "
-                 "is not read by the renderer yet)"
+       ctx.gpu ? "no swept step of pre-integrated dvr reaches post-classification's error at "
+                 "0.5 voxel on the scroll (preintegration.step_gain_per_scene)"
                : "no Vulkan device"},
       {"multiview_over_two_pass", "no Vulkan device"},
       {"unchanged_frame_renders", "no Vulkan device"},

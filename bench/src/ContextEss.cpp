@@ -42,6 +42,9 @@ Result<void> runContextEss(BenchContext& ctx, nlohmann::json& out) {
                                {"image_rmse", compareImages(t[0].image, t[1].image).rmse},
                                {"width", cam.width},
                                {"height", cam.height}};
+  // Skipping that changed the picture would not be a speed-up of the same render.
+  if (out["ess_context_detail"]["image_rmse"].get<double>() <= 1e-3)
+    out["ratios"]["ess_speedup_context"] = ratio;
   char line[160];
   std::snprintf(line, sizeof line, "ess_speedup_context: off %.2f ms, on %.2f ms, ratio %.3f",
                 t[0].gpuMs, t[1].gpuMs, ratio);

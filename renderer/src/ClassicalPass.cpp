@@ -6,6 +6,7 @@
 #include "ClassicalUniforms.hpp"
 #include "PassSetup.hpp"
 #include "ViewUniforms.hpp"
+#include "VolumeBindings.hpp"
 #include "renderer/VulkanCheck.hpp"
 // SPIR-V compiled at build time from shaders/classical*.{vert,frag}.
 #include "classical.frag.h"
@@ -132,15 +133,18 @@ ClassicalPass::ClassicalPass(const Device& device, MemoryAllocator& allocator)
   renderPasses_[1] = classicalRenderPass(device, 0b11);
 
   // Set 0: uniforms, volume, curved face normals (by gl_PrimitiveID), the
-  // hit, the views (views.glsl).
-  std::array<VkDescriptorSetLayoutBinding, 5> bindings{};
+  // hit, the views (views.glsl); 8, 9: the brick ranges and the
+  // pre-integration table (VolumeBindings.hpp).
+  std::array<VkDescriptorSetLayoutBinding, 7> bindings{};
   bindings[0] = {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
                  VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
-  bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
-                 nullptr};
+  bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VolumeTexture::kMaxPieces,
+                 VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[2] = {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[3] = {3, VK_DESCRIPTOR_TYPE_INPUT_ATTACHMENT, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[4] = {4, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, kViewSelectStages, nullptr};
+  bindings[5] = volumeExtrasBinding(8);
+  bindings[6] = volumeExtrasBinding(9);
   DescriptorSetup descriptors = singleDescriptorSet(device, bindings, "classical pass");
   setLayout_ = std::move(descriptors.setLayout);
   pipelineLayout_ = std::move(descriptors.pipelineLayout);
@@ -171,10 +175,9 @@ ClassicalPass::ClassicalPass(const Device& device, MemoryAllocator& allocator)
 ClassicalPass::~ClassicalPass() = default;
 
 VkPipeline ClassicalPass::makePipeline(bool surface, bool manualFilter, bool multiview) {
-  // Specialisation constant 0 of volume_sampling.glsl: shader trilinear.
-  VkBool32 manual = manualFilter ? VK_TRUE : VK_FALSE;
-  VkSpecializationMapEntry entry{0, 0, sizeof(VkBool32)};
-  VkSpecializationInfo spec{1, &entry, sizeof(manual), &manual};
+  // Specialisation constants 0 and 1 of volume_sampling.glsl (VolumeBindings.hpp).
+  VolumeSpecialization specialization(manualFilter, pieces_);
+  const VkSpecializationInfo& spec = specialization.info;
   std::array<VkPipelineShaderStageCreateInfo, 3> stages{};
   stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
@@ -273,7 +276,8 @@ VkPipeline ClassicalPass::surfacePipeline(bool multiview) {
 }
 
 VkPipeline ClassicalPass::volumePipeline(bool manualFilter, bool multiview) {
-  DeviceHandle<VkPipeline>& slot = volumePipelines_[multiview ? 1 : 0][manualFilter ? 1 : 0];
+  DeviceHandle<VkPipeline>& slot =
+      volumePipelines_[multiview ? 1 : 0][(manualFilter ? 1 : 0) + (pieces_ ? 2 : 0)];
   if (!slot)
     slot = DeviceHandle<VkPipeline>(device_.handle(), makePipeline(false, manualFilter, multiview),
                                     vkDestroyPipeline);
@@ -282,11 +286,12 @@ VkPipeline ClassicalPass::volumePipeline(bool manualFilter, bool multiview) {
 
 void ClassicalPass::bind(const VolumeTexture& volume, const ShellGeometry* shell) {
   manualFilter_ = !(hardwareTrilinear_ && volume.hardwareFilter());
+  pieces_ = volume.pieceCount() > 1;
   VkDescriptorBufferInfo ub{uniforms_.handle(), 0, sizeof(ClassicalUniforms)};
-  VkDescriptorImageInfo img{volume.sampler(), volume.view(),
-                            VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  const auto img = volumePieceInfos(volume);
+  const VkDescriptorBufferInfo bricks = volume.brickRanges(), table = volume.preintegration();
   VkDescriptorBufferInfo vb{views_.handle(), 0, sizeof(ViewsUniforms)};
-  std::array<VkWriteDescriptorSet, 4> w{};
+  std::array<VkWriteDescriptorSet, 6> w{};
   for (auto& x : w) {
     x.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
     x.dstSet = set_;
@@ -297,17 +302,18 @@ void ClassicalPass::bind(const VolumeTexture& volume, const ShellGeometry* shell
   w[0].pBufferInfo = &ub;
   w[1].dstBinding = 1;
   w[1].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-  w[1].pImageInfo = &img;
+  w[1].descriptorCount = std::uint32_t(img.size());
+  w[1].pImageInfo = img.data();
+  writeVolumeExtras(w[2], w[3], bricks, table);
   VkDescriptorBufferInfo sb{};
   if (shell) sb = {shell->faceNormals(), 0, shell->faceNormalsBytes()};
-  w[2].dstBinding = 2;
-  w[2].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-  w[2].pBufferInfo = &sb;
-  w[3].dstBinding = 4;
-  w[3].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-  w[3].pBufferInfo = &vb;
-  if (!shell) w[2] = w[3];
-  vkUpdateDescriptorSets(device_.handle(), shell ? 4u : 3u, w.data(), 0, nullptr);
+  w[4].dstBinding = 4;
+  w[4].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+  w[4].pBufferInfo = &vb;
+  w[5].dstBinding = 2;
+  w[5].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  w[5].pBufferInfo = &sb;
+  vkUpdateDescriptorSets(device_.handle(), shell ? 6u : 5u, w.data(), 0, nullptr);
 }
 
 void ClassicalPass::setUniforms(const ClassicalUniforms& u) {

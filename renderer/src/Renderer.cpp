@@ -28,6 +28,7 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const RendererOptions& option
   r->external_ = std::make_unique<ExternalTargetPass>(*r->device_);
   r->submitter_ = std::make_unique<FrameSubmitter>(*r->device_);
   r->queries_ = timestampQueries(*r->device_, "frame");
+  r->volumeLimits_ = options.volumeLimits;
   return r;
 }
 
@@ -45,7 +46,7 @@ Renderer::~Renderer() {
 
 Result<void> Renderer::setVolume(const Volume& volume) {
   volume_.reset();  // free the old texture first: the budget counts it
-  auto tex = VolumeTexture::upload(*device_, *allocator_, volume);
+  auto tex = VolumeTexture::upload(*device_, *allocator_, volume, volumeLimits_);
   if (!tex) return tex.error();
   volume_ = std::move(*tex);
   ++volumeGeneration_;
@@ -156,6 +157,7 @@ void Renderer::setThinUniforms(const Frame& frame) {
   u.march = glm::vec4(float(h), float(minSpacing_), float(params.earlyTerminationAlpha), 0.0f);
   u.mode = glm::ivec4(int(params.mode), params.isoRefinement, 0, 0);
   u.tol = glm::vec4(float(tolerances_.zeroNormal), float(tolerances_.parallelTangent), 0.0f, 0.0f);
+  volume_->prepare(params, minSpacing_, u.ext);
   thin_->setUniforms(u);
   ViewsUniforms v{};
   for (std::size_t i = 0; i < frame.views.size(); ++i)
@@ -194,6 +196,7 @@ void Renderer::setClassicalUniforms(const Frame& frame) {
   }
   // rgb: renderClassicalCpu's surface colour; w: wireframe on.
   u.surfaceColor = glm::vec4(0.85f, 0.65f, 0.25f, params.wireframe ? 1.0f : 0.0f);
+  volume_->prepare(params, minSpacing_, u.ext);
   classical_->setUniforms(u);
   ViewsUniforms v{};
   for (std::size_t i = 0; i < frame.views.size(); ++i) {
