@@ -1,12 +1,15 @@
 // `thinvol xr` on Monado's simulated HMD (SIMULATED_ENABLE=1, null
 // compositor): the session runs N frames and exits 0 with zero validation
-// messages, and each eye's swapchain contents equal `thinvol render` of
+// messages, and each eye's swapchain contents equal the renderer's image of
 // the same eye, reconstructed here from the pose and field of view that
 // views.json reports (≤ 1/255 RMSE).
 #include <algorithm>
 #include <cstdio>
 
+#include "SceneInputs.hpp"
+#include "ViewOptions.hpp"
 #include "XrTestUtil.hpp"
+#include "renderer/Renderer.hpp"
 #include "scene/Image.hpp"
 
 namespace thinvol::test {
@@ -38,12 +41,6 @@ class XrSimulated : public ::testing::Test {
   }
 };
 
-std::string csv(const glm::dvec3& v) {
-  char buf[128];
-  std::snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g", v.x, v.y, v.z);
-  return buf;
-}
-
 TEST_F(XrSimulated, EyesEqualTheRendererAtTheReportedPoses) {
   SKIP_WITHOUT_MONADO();
   const int W = 48, H = 40;
@@ -67,71 +64,73 @@ TEST_F(XrSimulated, EyesEqualTheRendererAtTheReportedPoses) {
   const glm::dvec3 centre = vec3Of(v.at("panel").at("centre_local"));
   EXPECT_NEAR(glm::length(centre - glm::dvec3(0, 0, -1.2)), 0.0, 1e-9);
 
+  // The reference: the same scene and view options, rendered here by the
+  // renderer (validation on) from the camera rebuilt from the pose and the
+  // runtime's field of view that views.json reports.
+  ::setenv("THINVOL_VALIDATION", "1", 1);
+  app::SceneInputOptions in;
+  in.demo = "scroll";
+  in.quiet = true;
+  auto scene = app::loadScene(in);
+  ASSERT_TRUE(scene.ok());
+  app::ViewOptions vo;
+  vo.mode = "mip";
+  auto view = app::resolveView(vo, *scene);
+  ASSERT_TRUE(view.ok());
+  Shell shell = Shell::build(std::move(scene->mesh), view->front, view->back);
+  auto renderer = gpu::Renderer::create();
+  ASSERT_TRUE(renderer.ok());
+  ASSERT_TRUE((*renderer)->setVolume(scene->volume).ok());
+  ASSERT_TRUE((*renderer)->setShell(shell).ok());
+
   ASSERT_EQ(v.at("views").size(), 2u);
+  const glm::dmat3 R(T_flat_local);
+  const glm::dquat rot = glm::quat_cast(R / glm::length(R[0]));
   for (const json& eye : v.at("views")) {
     const std::string name = eye.at("eye");
     SCOPED_TRACE(name);
     const PoseJ pose = poseOf(eye.at("pose"));
     const json& fr = eye.at("fov_rendered");
     const json& rt = eye.at("fov_runtime");
-    const double tl = std::tan(fr.at("left").get<double>()),
-                 tr = std::tan(fr.at("right").get<double>());
-    const double tu = std::tan(fr.at("up").get<double>()),
-                 td = std::tan(fr.at("down").get<double>());
-    // Square pixels, and the rendered frustum covers the runtime's (up to
-    // half a pixel of snapping).
-    const double p = (tr - tl) / W;
-    EXPECT_NEAR((tu - td) / H, p, 1e-9);
-    const double eps = 0.51 * p;
-    EXPECT_LE(tl, std::tan(rt.at("left").get<double>()) + eps);
-    EXPECT_GE(tr, std::tan(rt.at("right").get<double>()) - eps);
-    EXPECT_GE(tu, std::tan(rt.at("up").get<double>()) - eps);
-    EXPECT_LE(td, std::tan(rt.at("down").get<double>()) + eps);
-
-    // The symmetric camera whose pixel grid holds the eye's, in M_flat's frame.
-    const long bigW = std::lround(2.0 * std::max(std::abs(tl), std::abs(tr)) / p);
-    const long bigH = std::lround(2.0 * std::max(std::abs(tu), std::abs(td)) / p);
-    const int cropX = int(std::lround(tl / p + 0.5 * bigW));
-    const int cropY = int(std::lround(0.5 * bigH - tu / p));
-    const glm::dmat3 R(T_flat_local);
+    // The runtime's frustum is rendered as it is (no widening, no snapping).
+    for (const char* k : {"left", "right", "up", "down"})
+      EXPECT_EQ(fr.at(k).get<double>(), rt.at(k).get<double>()) << k;
+    const FovAngles fov{rt.at("left").get<double>(), rt.at("right").get<double>(),
+                        rt.at("up").get<double>(), rt.at("down").get<double>()};
+    // At 48 x 40 the simulated HMD's frustum has non-square pixels: the
+    // camera is the runtime's frustum, not a square-pixel widening of it.
+    const double pitchX = (std::tan(fov.angleRight) - std::tan(fov.angleLeft)) / W;
+    const double pitchY = (std::tan(fov.angleUp) - std::tan(fov.angleDown)) / H;
+    EXPECT_GT(std::abs(pitchX / pitchY - 1.0), 0.01);
     const glm::dvec3 eyeFlat = glm::dvec3(T_flat_local * glm::dvec4(pose.position, 1.0));
-    const glm::dvec3 forward = glm::normalize(R * (pose.orientation * glm::dvec3(0, 0, -1)));
-    const glm::dvec3 up = glm::normalize(R * (pose.orientation * glm::dvec3(0, 1, 0)));
-    const double fovY = glm::degrees(2.0 * std::atan(0.5 * bigH * p));
-    const json& cam = eye.at("camera");
-    EXPECT_EQ(cam.at("width").get<long>(), bigW);
-    EXPECT_EQ(cam.at("height").get<long>(), bigH);
-    EXPECT_EQ(cam.at("crop").at(0).get<int>(), cropX);
-    EXPECT_EQ(cam.at("crop").at(1).get<int>(), cropY);
+    const Camera cam = Camera::fromPose(eyeFlat, rot * pose.orientation, fov, W, H);
+    EXPECT_NEAR(glm::length(vec3Of(eye.at("camera").at("eye")) - eyeFlat), 0.0, 1e-9);
 
-    const fs::path ref = dir / (name + "-ref.png");
-    XrRun rr = run("THINVOL_VALIDATION=1",
-                   {"render", "--demo", "scroll", "--mode", "mip", "--opaque", "--eye",
-                    csv(eyeFlat), "--target", csv(eyeFlat + 1000.0 * forward), "--up", csv(up),
-                    "--fov", std::to_string(fovY), "--size",
-                    std::to_string(bigW) + "x" + std::to_string(bigH), "-o", ref.string()});
-    ASSERT_EQ(rr.code, 0) << rr.err;
-    auto big = readPngRGBA(ref);
+    auto ref = (*renderer)->renderThin(cam, view->params);
+    ASSERT_TRUE(ref.ok());
     auto shot = readPngRGBA(cap / (name + ".png"));
-    ASSERT_TRUE(big.ok() && shot.ok());
+    ASSERT_TRUE(shot.ok());
     ASSERT_EQ(shot->width, W);
     ASSERT_EQ(shot->height, H);
-    ImageRGBA crop(W, H);
+    ImageRGBA want(W, H);
     int lit = 0;
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x) {
-        crop.at(x, y) = big->at(cropX + x, cropY + y);
+        // Premultiplied rgb is the colour over black; 8 bits as stored.
+        const glm::vec4 c = glm::clamp(ref->at(x, y), 0.0f, 1.0f);
+        want.at(x, y) = glm::vec4(glm::round(glm::vec3(c) * 255.0f) / 255.0f, 1.0f);
         const glm::vec4& s = shot->at(x, y);
         EXPECT_EQ(s.a, 1.0f);  // composited over black
         if (std::max({s.r, s.g, s.b}) > 2.0f / 255.0f) ++lit;
       }
     // The panel's text is in view (a black image would equal anything dark).
     EXPECT_GT(lit, 8);
-    const ImageDiff d = compareImages(crop, *shot);
+    const ImageDiff d = compareImages(want, *shot);
     EXPECT_LE(d.rmse, 1.0) << "max abs " << d.maxAbs;
-    std::printf("[ xr eye %s ] %dx%d of %ldx%ld, RMSE %.3f/255, max %.1f/255, %d lit pixels\n",
-                name.c_str(), W, H, bigW, bigH, d.rmse, d.maxAbs, lit);
+    std::printf("[ xr eye %s ] %dx%d, RMSE %.3f/255, max %.1f/255, %d lit pixels\n", name.c_str(),
+                W, H, d.rmse, d.maxAbs, lit);
   }
+  EXPECT_EQ((*renderer)->instance().warningCount() + (*renderer)->instance().errorCount(), 0u);
 }
 
 // --session: a new session is written at exit; a second run continues it

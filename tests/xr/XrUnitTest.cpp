@@ -17,9 +17,9 @@ namespace thinvol::app {
 
 namespace {
 
-// Every eye pixel's ray through the crop of the symmetric camera equals the
-// ray of the asymmetric frustum the eye reports as rendered.
-TEST(XrEyeCamera, CropOfSymmetricCameraIsTheAsymmetricFrustum) {
+// Every eye pixel's ray equals the ray of the runtime's asymmetric frustum
+// through that pixel, mapped into M_flat's frame.
+TEST(XrEyeCamera, EyeCameraIsTheRuntimesAsymmetricFrustum) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int iter = 0; iter < 200; ++iter) {
@@ -32,32 +32,20 @@ TEST(XrEyeCamera, CropOfSymmetricCameraIsTheAsymmetricFrustum) {
         defaultPanelPose(glm::dvec3(-100, -50, 0), glm::dvec3(300, 150, 0));
     const glm::dmat4 T_flat_local = glm::inverse(T_local_flat);
     EyeRender er = eyeRender(pose, fov, T_flat_local, W, H);
-    ASSERT_GE(er.cropX, 0);
-    ASSERT_GE(er.cropY, 0);
-    ASSERT_LE(er.cropX + W, er.camera.width);
-    ASSERT_LE(er.cropY + H, er.camera.height);
-    const double tl = std::tan(er.fov.left), tr = std::tan(er.fov.right);
-    const double tu = std::tan(er.fov.up), td = std::tan(er.fov.down);
-    // Square pixels; the runtime's frustum covered up to half a pixel (the
-    // snap), and matched within a pixel along the axis that sets the pitch.
-    const double p = (tr - tl) / W;
-    EXPECT_NEAR((tu - td) / H, p, 1e-12);
-    const double eps = 0.5 * p + 1e-12;
-    EXPECT_LE(tl, std::tan(fov.left) + eps);
-    EXPECT_GE(tr, std::tan(fov.right) - eps);
-    EXPECT_GE(tu, std::tan(fov.up) - eps);
-    EXPECT_LE(td, std::tan(fov.down) + eps);
-    const double dx = (tr - tl) - (std::tan(fov.right) - std::tan(fov.left));
-    const double dy = (tu - td) - (std::tan(fov.up) - std::tan(fov.down));
-    EXPECT_LE(std::min(std::abs(dx), std::abs(dy)), 1e-9);
+    ASSERT_EQ(er.camera.width, W);
+    ASSERT_EQ(er.camera.height, H);
+    EXPECT_EQ(er.fov.left, fov.left);
+    EXPECT_EQ(er.fov.down, fov.down);
+    const double tl = std::tan(fov.left), tr = std::tan(fov.right);
+    const double tu = std::tan(fov.up), td = std::tan(fov.down);
     const glm::dmat3 R = glm::dmat3(T_flat_local) * glm::mat3_cast(pose.orientation);
+    const glm::dvec3 eyeFlat = glm::dvec3(T_flat_local * glm::dvec4(pose.position, 1.0));
     for (int j : {0, H / 2, H - 1})
       for (int i : {0, W / 3, W - 1}) {
         glm::dvec3 dLocal(tl + (i + 0.5) * (tr - tl) / W, tu - (j + 0.5) * (tu - td) / H, -1.0);
         glm::dvec3 want = glm::normalize(R * dLocal);
-        Ray ray = er.camera.pixelRay(er.cropX + i, er.cropY + j);
+        Ray ray = er.camera.pixelRay(i, j);
         EXPECT_NEAR(glm::length(ray.direction - want), 0.0, 1e-9) << i << "," << j;
-        glm::dvec3 eyeFlat = glm::dvec3(T_flat_local * glm::dvec4(pose.position, 1.0));
         EXPECT_NEAR(glm::length(ray.origin - eyeFlat), 0.0, 1e-9);
       }
   }

@@ -307,9 +307,10 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     if (!g.quiet) {
       std::fprintf(stderr,
                    "xr: %d frames (%d rendered), eye %dx%d (recommended %dx%d), median frame "
-                   "%.1f ms, median eyes render+upload %.1f ms, %zu strokes\n",
+                   "%.1f ms, median eyes render %.1f ms (GPU %.1f ms, %d frames reused), %zu "
+                   "strokes\n",
                    stats->total, stats->rendered, eyeW, eyeH, recW, recH, median(stats->frameMs),
-                   median(stats->renderMs), inter->strokes());
+                   median(stats->renderMs), median(stats->gpuMs), stats->reused, inter->strokes());
       std::string list;
       for (const auto& p : profiles) list += (list.empty() ? "" : ", ") + p;
       if (g.verbose) std::fprintf(stderr, "xr: bindings suggested for %s\n", list.c_str());

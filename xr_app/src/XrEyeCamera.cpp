@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -13,39 +12,19 @@ namespace thinvol::app {
 EyeRender eyeRender(const EyePose& eyeLocal, const EyeFov& fov, const glm::dmat4& T_flat_local,
                     int width, int height) {
   CHECK(width > 0 && height > 0);
-  const double tl = std::tan(fov.left), tr = std::tan(fov.right);
-  const double tu = std::tan(fov.up), td = std::tan(fov.down);
-  CHECK(tr > tl && tu > td);
-  // Square pixels covering the runtime's frustum, edges on multiples of p.
-  const double p = std::max((tr - tl) / width, (tu - td) / height);
-  const long kl = std::lround(0.5 * (tl + tr) / p - 0.5 * width);
-  const long kr = kl + width;
-  const long kt = std::lround(0.5 * (tu + td) / p + 0.5 * height);
-  const long kb = kt - height;
-  const long bigW = 2 * std::max(std::labs(kl), std::labs(kr));
-  const long bigH = 2 * std::max(std::labs(kt), std::labs(kb));
-
+  const glm::dmat3 R(T_flat_local);  // rotation times the uniform scale
+  const double scale = glm::length(R[0]);
+  const glm::dquat rot = glm::normalize(glm::quat_cast(R / scale));
   EyeRender r;
   r.width = width;
   r.height = height;
-  r.cropX = int(kl + bigW / 2);
-  r.cropY = int(bigH / 2 - kt);
-  r.fov = {std::atan(kl * p), std::atan(kr * p), std::atan(kt * p), std::atan(kb * p)};
-
-  const glm::dvec3 forwardLocal = eyeLocal.orientation * glm::dvec3(0, 0, -1);
-  const glm::dvec3 upLocal = eyeLocal.orientation * glm::dvec3(0, 1, 0);
-  const glm::dmat3 R(T_flat_local);  // rotation times the uniform scale
-  Camera& c = r.camera;
-  c.kind = Camera::Kind::Perspective;
-  c.width = int(bigW);
-  c.height = int(bigH);
-  c.eye = glm::dvec3(T_flat_local * glm::dvec4(eyeLocal.position, 1.0));
-  const glm::dvec3 forward = glm::normalize(R * forwardLocal);
+  r.fov = fov;
+  const glm::dvec3 eye = glm::dvec3(T_flat_local * glm::dvec4(eyeLocal.position, 1.0));
+  r.camera = Camera::fromPose(eye, rot * eyeLocal.orientation,
+                              {fov.left, fov.right, fov.up, fov.down}, width, height);
   // The target's distance only fixes a direction; keep it about the eye's
   // distance to the panel so float conversions stay well conditioned.
-  c.target = c.eye + forward * std::max(1.0, glm::length(c.eye));
-  c.up = glm::normalize(R * upLocal);
-  c.fovYDegrees = glm::degrees(2.0 * std::atan(0.5 * double(bigH) * p));
+  r.camera.target = eye + r.camera.forward() * std::max(1.0, glm::length(eye));
   return r;
 }
 

@@ -2,15 +2,9 @@
 // metres) and the panel's placement to a thinvol::Camera in M_flat's frame
 // (mm) — pure math, no OpenXR types, so tests can reproduce every eye.
 //
-// scene::Camera has only symmetric frusta. An eye of W x H pixels is
-// rendered as the crop of a larger symmetric camera whose pixel grid
-// contains the eye's: the eye's frustum is first widened to square pixels of
-// pitch p = max(tan-extent / pixels) and its edges snapped to multiples of p,
-// so eye pixel (i, j) is exactly camera pixel (cropX + i, cropY + j). The
-// frustum actually rendered (`fov`) is what the projection layer reports to
-// the runtime, which reprojects it; it differs from the runtime's by less
-// than one pixel per edge. Swap this for an off-centre Camera once the
-// renderer has one (the views branch).
+// The eye is rendered with the runtime's exact asymmetric frustum
+// (Camera::fromPose with the XrFovf angles), W x H pixels, so the
+// projection layer reports the runtime's own pose and fov unchanged.
 #pragma once
 
 #include <glm/glm.hpp>
@@ -31,10 +25,9 @@ struct EyeFov {
 };
 
 struct EyeRender {
-  Camera camera;              // symmetric perspective camera in M_flat's frame
-  int cropX = 0, cropY = 0;   // the eye image's top-left pixel in camera's image
-  int width = 0, height = 0;  // the eye image
-  EyeFov fov;                 // the frustum of the eye image as rendered
+  Camera camera;              // asymmetric perspective camera in M_flat's frame
+  int width = 0, height = 0;  // the eye image (= the camera's)
+  EyeFov fov;                 // the frustum rendered: the runtime's
 };
 
 // T_flat_local maps LOCAL-space metres to M_flat's frame (mm); a similarity

@@ -17,9 +17,6 @@ bool isBgra(VkFormat f) {
 double srgbToLinear(double v) {
   return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
 }
-double linearToSrgb(double v) {
-  return v <= 0.0031308 ? v * 12.92 : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
-}
 
 std::uint8_t toByte(double v) {
   return std::uint8_t(std::lround(255.0 * std::clamp(v, 0.0, 1.0)));
@@ -94,77 +91,76 @@ void XrEyeUpload::ensure(HostBuffer& b, VkDeviceSize size, VkBufferUsageFlags us
   b.size = size;
 }
 
-std::optional<ImageRGBA> XrEyeUpload::upload(const ImageRGBA& rendered, const EyeRender& er,
-                                             VkImage image, VkFormat format, bool capture,
-                                             bool keepAlpha) {
+void XrEyeUpload::upload(const ImageRGBA& picture, VkImage image, VkFormat format) {
   CHECK(eyeFormatSupported(format));
-  CHECK(er.cropX >= 0 && er.cropY >= 0 && er.cropX + er.width <= rendered.width &&
-        er.cropY + er.height <= rendered.height);
-  const VkDeviceSize bytes = VkDeviceSize(er.width) * er.height * 4;
-  ensure(staging_, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, "xr eye staging");
-  if (capture) ensure(readback_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, "xr eye readback");
-
+  const int w = picture.width, h = picture.height;
+  ensure(staging_, VkDeviceSize(w) * h * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, "xr quad staging");
   const bool srgb = eyeFormatIsSrgb(format), bgra = isBgra(format);
   auto* out = static_cast<std::uint8_t*>(staging_.mapped);
-  for (int y = 0; y < er.height; ++y)
-    for (int x = 0; x < er.width; ++x) {
-      // Premultiplied rgb is the colour over black.
-      const glm::vec4& px = rendered.at(er.cropX + x, er.cropY + y);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const glm::vec4& px = picture.at(x, y);
       double c[3] = {px.r, px.g, px.b};
-      std::uint8_t* o = out + (std::size_t(y) * er.width + x) * 4;
+      std::uint8_t* o = out + (std::size_t(y) * w + x) * 4;
       for (int k = 0; k < 3; ++k) {
         double v = std::clamp(c[k], 0.0, 1.0);
         o[bgra ? 2 - k : k] = toByte(srgb ? v : srgbToLinear(v));
       }
-      o[3] = keepAlpha ? toByte(px.a) : 255;
+      o[3] = toByte(px.a);
     }
-
-  device_.submitOnce("xr eye upload", [&](VkCommandBuffer cmd) {
+  VkBufferImageCopy region{};
+  region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+  region.imageExtent = {std::uint32_t(w), std::uint32_t(h), 1};
+  device_.submitOnce("xr quad upload", [&](VkCommandBuffer cmd) {
     barrier(cmd, image, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
             VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
             VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
             VK_PIPELINE_STAGE_TRANSFER_BIT);
-    VkBufferImageCopy region{};
-    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-    region.imageExtent = {std::uint32_t(er.width), std::uint32_t(er.height), 1};
     vkCmdCopyBufferToImage(cmd, staging_.buffer, image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
                            &region);
-    VkImageLayout last = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-    VkAccessFlags lastAccess = VK_ACCESS_TRANSFER_WRITE_BIT;
-    if (capture) {
-      barrier(cmd, image, last, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, lastAccess,
-              VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
-              VK_PIPELINE_STAGE_TRANSFER_BIT);
-      vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback_.buffer, 1,
-                             &region);
-      last = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-      lastAccess = VK_ACCESS_TRANSFER_READ_BIT;
-      VkBufferMemoryBarrier host{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
-      host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-      host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-      host.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-      host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-      host.buffer = readback_.buffer;
-      host.size = VK_WHOLE_SIZE;
-      vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0,
-                           nullptr, 1, &host, 0, nullptr);
-    }
-    barrier(cmd, image, last, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, lastAccess,
+    barrier(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+            VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT,
             VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
             VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
   });
-  if (!capture) return std::nullopt;
+}
 
-  ImageRGBA img(er.width, er.height);
+ImageRGBA XrEyeUpload::readBack(VkImage image, VkFormat format, int width, int height) {
+  CHECK(eyeFormatSupported(format));
+  ensure(readback_, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+         "xr eye readback");
+  VkBufferImageCopy region{};
+  region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+  region.imageExtent = {std::uint32_t(width), std::uint32_t(height), 1};
+  device_.submitOnce("xr eye readback", [&](VkCommandBuffer cmd) {
+    barrier(cmd, image, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+            VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+            VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+            VK_PIPELINE_STAGE_TRANSFER_BIT);
+    vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback_.buffer, 1,
+                           &region);
+    VkBufferMemoryBarrier host{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
+    host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    host.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    host.buffer = readback_.buffer;
+    host.size = VK_WHOLE_SIZE;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0,
+                         nullptr, 1, &host, 0, nullptr);
+    barrier(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+            VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_ACCESS_TRANSFER_READ_BIT,
+            VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+            VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
+  });
+  const bool bgra = isBgra(format);
+  ImageRGBA img(width, height);
   const auto* in = static_cast<const std::uint8_t*>(readback_.mapped);
-  for (int y = 0; y < er.height; ++y)
-    for (int x = 0; x < er.width; ++x) {
-      const std::uint8_t* i = in + (std::size_t(y) * er.width + x) * 4;
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const std::uint8_t* i = in + (std::size_t(y) * width + x) * 4;
       glm::vec4& px = img.at(x, y);
-      for (int k = 0; k < 3; ++k) {
-        double v = i[bgra ? 2 - k : k] / 255.0;
-        px[k] = float(srgb ? v : linearToSrgb(v));
-      }
+      for (int k = 0; k < 3; ++k) px[k] = float(i[bgra ? 2 - k : k] / 255.0);
       px.a = 1.0f;
     }
   return img;

@@ -1,25 +1,20 @@
-// Puts a rendered eye into an acquired swapchain image: the crop of the
-// renderer's (premultiplied) image, composited over black, converted to
-// 8 bits in a host-visible staging buffer and copied with
-// vkCmdCopyBufferToImage. Optionally reads the image back (--capture).
+// Images into and out of swapchain images the app does not render into:
+// the quad layers' pictures (premultiplied, alpha kept, converted to 8 bits
+// in a host-visible staging buffer and copied with vkCmdCopyBufferToImage),
+// and the --capture read-back of the eyes (which the renderer writes
+// straight into their swapchain images, Renderer::renderFrame).
 //
 // Colour encoding: the renderer's values are display values, the ones a PNG
 // of `thinvol render` stores. An *_SRGB swapchain stores exactly those bytes
 // (the runtime decodes them to linear and the display re-encodes them); a
-// UNORM swapchain is read as linear by the runtime, so the values are
-// decoded from sRGB first. XrSession prefers the _SRGB formats.
-//
-// Kept in one file on purpose: once the renderer can target an external
-// VkImage (the views branch), the eye is rendered straight into the
-// swapchain image and this copy goes away.
+// UNORM swapchain is read as linear by the runtime, so a quad picture is
+// decoded from sRGB first. XrSwapchains prefers the _SRGB formats.
 #pragma once
 
 #include <cstdint>
-#include <optional>
 
 #include <vulkan/vulkan.h>
 
-#include "XrEyeCamera.hpp"
 #include "renderer/Device.hpp"
 #include "scene/Image.hpp"
 
@@ -37,13 +32,14 @@ class XrEyeUpload {
   XrEyeUpload& operator=(const XrEyeUpload&) = delete;
 
   // image: a swapchain image in VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL (as
-  // OpenXR hands it over and wants it back), er.width x er.height, of a
-  // supported format. rendered: the camera's image of er. With capture, the
-  // image's contents as display values (alpha 1) are returned.
-  // With keepAlpha (quad layers), alpha is stored too and rgb stays
-  // premultiplied, as OpenXR's layer blending expects by default.
-  std::optional<ImageRGBA> upload(const ImageRGBA& rendered, const EyeRender& er, VkImage image,
-                                  VkFormat format, bool capture, bool keepAlpha = false);
+  // OpenXR hands it over and wants it back) of the picture's size and a
+  // supported format. Alpha is stored and rgb stays premultiplied, as
+  // OpenXR's layer blending expects by default.
+  void upload(const ImageRGBA& picture, VkImage image, VkFormat format);
+  // The bytes of a swapchain image (in COLOR_ATTACHMENT_OPTIMAL, left so)
+  // as values in [0, 1] (alpha 1): what the renderer's external pass wrote
+  // (display values for UNORM and _SRGB formats alike).
+  ImageRGBA readBack(VkImage image, VkFormat format, int width, int height);
 
  private:
   struct HostBuffer {

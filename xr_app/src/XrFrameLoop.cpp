@@ -182,26 +182,40 @@ Result<void> XrFrameLoop::renderFrame(const XrFrameState& fs, const XrInputState
       head_ +=
           glm::dvec3(view.pose.position.x, view.pose.position.y, view.pose.position.z) / double(n);
     const glm::dmat4 T_flat_local = glm::inverse(interaction_.T_local_flat());
+    // Both eyes in one multiview frame, written straight into the acquired
+    // swapchain images (their contents are discarded: every pixel is written).
     std::vector<EyeRender> eyes;
-    std::vector<ImageRGBA> captured;
+    gpu::Frame frame{gpu::FrameKind::Thin, {}, params_, true};
+    std::vector<gpu::ExternalImage> outputs;
+    std::vector<VkImage> targets;
     for (std::uint32_t e = 0; e < n; ++e) {
       const XrFovf& f = views[e].fov;
-      EyeRender er =
-          eyeRender(toPose(views[e].pose), {f.angleLeft, f.angleRight, f.angleUp, f.angleDown},
-                    T_flat_local, swapchains_.width(), swapchains_.height());
-      auto image = renderer_.renderThin(er.camera, params_);
-      if (!image) return image.error();
-      VkImage target = swapchains_.acquire(e);
-      auto shot = upload_.upload(*image, er, target, swapchains_.format(), capture);
-      swapchains_.release(e);
-      if (shot) captured.push_back(std::move(*shot));
+      eyes.push_back(eyeRender(toPose(views[e].pose),
+                               {f.angleLeft, f.angleRight, f.angleUp, f.angleDown}, T_flat_local,
+                               swapchains_.width(), swapchains_.height()));
+      frame.views.push_back(eyes.back().camera);
+      targets.push_back(swapchains_.acquire(e));
+      outputs.push_back({targets.back(), swapchains_.format(), swapchains_.width(),
+                         swapchains_.height(), 0, VK_IMAGE_LAYOUT_UNDEFINED,
+                         VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL});
+    }
+    auto rendered = renderer_.renderFrame(frame, outputs);
+    std::vector<ImageRGBA> captured;
+    if (rendered && capture)
+      for (std::uint32_t e = 0; e < n; ++e)
+        captured.push_back(upload_.readBack(targets[e], swapchains_.format(), swapchains_.width(),
+                                            swapchains_.height()));
+    for (std::uint32_t e = 0; e < n; ++e) swapchains_.release(e);
+    if (!rendered) return rendered.error();
+    if (rendered->reused) ++stats.reused;
+    if (rendered->gpuMs > 0.0) stats.gpuMs.push_back(rendered->gpuMs);
+    for (std::uint32_t e = 0; e < n; ++e) {
       auto& pv = projViews[e];
       pv = {XR_TYPE_COMPOSITION_LAYER_PROJECTION_VIEW};
       pv.pose = views[e].pose;
-      pv.fov = {float(er.fov.left), float(er.fov.right), float(er.fov.up), float(er.fov.down)};
+      pv.fov = views[e].fov;
       pv.subImage.swapchain = swapchains_.handle(e);
       pv.subImage.imageRect = {{0, 0}, {swapchains_.width(), swapchains_.height()}};
-      eyes.push_back(er);
     }
     layer.space = program_.localSpace();
     layer.viewCount = n;
@@ -245,10 +259,9 @@ Result<void> XrFrameLoop::writeCapture(const std::string& dir, const XrFrameStat
                       {{"eye", vec3(er.camera.eye)},
                        {"target", vec3(er.camera.target)},
                        {"up", vec3(er.camera.up)},
-                       {"fov_y_deg", er.camera.fovYDegrees},
+                       {"fov", fovJson(er.fov)},
                        {"width", er.camera.width},
-                       {"height", er.camera.height},
-                       {"crop", {er.cropX, er.cropY, er.width, er.height}}}}});
+                       {"height", er.camera.height}}}});
   }
   const glm::dmat4& T = interaction_.T_local_flat();
   json m = json::array();

@@ -1,6 +1,7 @@
 // The frame loop of `thinvol xr`: events, input, interaction, and per frame
 // xrWaitFrame → xrBeginFrame → (when shouldRender) locate the views, render
-// each eye in M_flat's frame, upload it into the eye's swapchain image →
+// both eyes in M_flat's frame in one multiview frame straight into the
+// eyes' swapchain images (Renderer::renderFrame with external images) →
 // xrEndFrame with one projection layer (and the layers of `extraLayers`).
 // --capture writes the eyes and views.json (the poses, fields of view,
 // cameras and the panel placement a test needs to reproduce the frame).
@@ -34,7 +35,9 @@ struct XrLoopOptions {
 struct XrLoopStats {
   int rendered = 0, total = 0;   // frames with shouldRender, all frames
   std::vector<double> frameMs;   // wall time between xrWaitFrame returns
-  std::vector<double> renderMs;  // both eyes: render + upload
+  std::vector<double> renderMs;  // both eyes: render into the swapchains, end frame
+  std::vector<double> gpuMs;     // the frames rendered (not reused): GPU timestamps
+  int reused = 0;                // frames whose inputs were unchanged (image reused)
   int toolChanges = 0;
 };
 
@@ -76,7 +79,7 @@ class XrFrameLoop {
   std::size_t lastLayerCount_ = 0;
   glm::dvec3 head_{0.0};
   bool paintingReported_ = false;  // "xr: painting" said for this stroke
-  XrEyeUpload upload_;
+  XrEyeUpload upload_;             // the --capture read-back
   // The last rendered frame, for --capture.
   std::vector<XrView> views_;
   std::vector<EyeRender> eyes_;

@@ -25,11 +25,8 @@ XrQuadLayer::XrQuadLayer(const XrProgram& program, int width, int height)
 
 void XrQuadLayer::setImage(XrEyeUpload& upload, const ImageRGBA& image) {
   CHECK(image.width == swapchain_.width() && image.height == swapchain_.height());
-  EyeRender whole;
-  whole.width = image.width;
-  whole.height = image.height;
   VkImage target = swapchain_.acquire(0);
-  upload.upload(image, whole, target, swapchain_.format(), false, true);
+  upload.upload(image, target, swapchain_.format());
   swapchain_.release(0);
   hasImage_ = true;
 }
