@@ -11,6 +11,7 @@
 #include "XrBrushFeedback.hpp"
 #include "XrEyeCamera.hpp"
 #include "XrRoomLayers.hpp"
+#include "XrTablet.hpp"
 #include "scene/Phantoms.hpp"
 
 namespace thinvol::app {
@@ -150,25 +151,42 @@ TEST(XrBrushFeedback, RimWithStrengthPortionAndErase) {
 }
 
 // The floor grid: a line every 0.25 m (brighter every metre), transparent
-// between; the tablet card shows the tool's sign as red or blue.
-TEST(XrRoomLayers, FloorGridAndTabletCard) {
+// between.
+TEST(XrRoomLayers, FloorGrid) {
   const ImageRGBA g = floorGridImage(512, 4.0);  // 32 px per 0.25 m
   EXPECT_GT(g.at(0, 100).a, 0.0f);               // on the line x = 0
   EXPECT_GT(g.at(32, 100).a, 0.0f);              // x = 0.25 m
   EXPECT_EQ(g.at(16, 100).a, 0.0f);              // between lines
   EXPECT_GT(g.at(128, 100).a, g.at(32, 100).a);  // the metre line is brighter
   for (const auto& px : g.pixels) EXPECT_LE(std::max({px.r, px.g, px.b}), px.a);  // premultiplied
-  interaction::ToolSettings plus, minus;
-  minus.sign = -1;
-  const ImageRGBA a = tabletStatusImage(256, 192, plus), b = tabletStatusImage(256, 192, minus);
-  const glm::vec4 pa = a.at(128, 20), pb = b.at(128, 20);
-  EXPECT_GT(pa.r, pa.b);
-  EXPECT_GT(pb.b, pb.r);
-  // A stronger brush has a longer strength bar.
-  interaction::ToolSettings strong = plus;
-  strong.strength = 50.0;
-  const ImageRGBA s = tabletStatusImage(256, 192, strong);
-  EXPECT_NE(s.at(200, 100), a.at(200, 100));
+}
+
+// The tablet above the left grip, and the aim ray's hit in its pixels.
+TEST(XrTabletGeometry, PoseAndHit) {
+  EyePose grip;
+  grip.position = {-0.2, -0.3, -0.4};
+  grip.orientation = glm::normalize(glm::dquat(0.9, 0.1, -0.2, 0.05));
+  const EyePose t = XrTabletGeometry::pose(grip);
+  const glm::dvec3 n = t.orientation * glm::dvec3(0, 0, 1);
+  const glm::dvec3 xAxis = t.orientation * glm::dvec3(1, 0, 0);
+  const glm::dvec3 yAxis = t.orientation * glm::dvec3(0, 1, 0);
+  // From 0.3 m in front of the quad, straight at a point 5 cm right and
+  // 10 cm up of its centre: pixel (200 + 100, 300 - 200).
+  const glm::dvec3 target = t.position + 0.05 * xAxis + 0.1 * yAxis;
+  auto h = XrTabletGeometry::hit(t, target + 0.3 * n, -n);
+  ASSERT_TRUE(h.has_value());
+  EXPECT_NEAR(h->x, 300.0, 1e-9);
+  EXPECT_NEAR(h->y, 100.0, 1e-9);
+  // Obliquely at the same point.
+  const glm::dvec3 from = target + 0.2 * n + 0.1 * xAxis - 0.05 * yAxis;
+  h = XrTabletGeometry::hit(t, from, glm::normalize(target - from));
+  ASSERT_TRUE(h.has_value());
+  EXPECT_NEAR(h->x, 300.0, 1e-9);
+  EXPECT_NEAR(h->y, 100.0, 1e-9);
+  // Beside the quad, away from it, parallel to it: no hit.
+  EXPECT_FALSE(XrTabletGeometry::hit(t, t.position + 0.11 * xAxis + 0.3 * n, -n));
+  EXPECT_FALSE(XrTabletGeometry::hit(t, t.position + 0.3 * n, n));
+  EXPECT_FALSE(XrTabletGeometry::hit(t, t.position + 0.3 * n, xAxis));
 }
 
 }  // namespace

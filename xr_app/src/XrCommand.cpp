@@ -19,6 +19,8 @@
 #include "XrFrameLoop.hpp"
 #include "XrProgram.hpp"
 #include "XrRoomLayers.hpp"
+#include "XrTablet.hpp"
+#include "XrTabletControl.hpp"
 #include "interaction/SessionAutosave.hpp"
 
 namespace thinvol::app {
@@ -242,14 +244,44 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     // Before the loop: the first frame should not wait for the classical
     // pass (its first use builds its pipelines).
     renderMiniature();
-    loop.addExtraLayers(
-        [&](XrTime, const XrInputState& in, std::vector<XrCompositionLayerBaseHeader*>& layers) {
-          renderMiniature();
-          room->append(inter->T_local_flat(), lo, hi, layers);
-          room->appendLaser(*quadUpload, in.rightAim, inter->T_local_flat(), loop.headPosition(),
-                            layers);
-          room->appendTablet(*quadUpload, in.leftGrip, inter->tool(), layers);
-        });
+    // The tablet: the panel at the left grip, the right aim as its mouse.
+    auto tablet = std::make_unique<XrTablet>(xrp, (*renderer)->device());
+    XrTabletTargets targets{**renderer,
+                            *shell,
+                            shellMutex,
+                            *inter,
+                            loop,
+                            *room,
+                            settings,
+                            [&] {
+                              if (autosave) autosave->markDirty();
+                            },
+                            nullptr,
+                            lo,
+                            hi,
+                            g.verbose};
+    if (autosave)
+      targets.save = [&]() -> Result<void> {
+        autosave->markDirty();
+        return autosave->flush();
+      };
+    auto tabletControl = std::make_unique<XrTabletControl>(std::move(targets), scene.volume);
+    XrTime lastTabletTime = 0;
+    Result<void> tabletError;
+    loop.setInputFilter([&](XrInputState& in) { tablet->takePointer(in); });
+    loop.addExtraLayers([&](XrTime time, const XrInputState& in,
+                            std::vector<XrCompositionLayerBaseHeader*>& layers) {
+      renderMiniature();
+      room->append(inter->T_local_flat(), lo, hi, layers);
+      room->appendLaser(*quadUpload, in.rightAim, inter->T_local_flat(), loop.headPosition(),
+                        layers);
+      if (in.leftGrip.valid) {
+        const double dt = lastTabletTime ? double(time - lastTabletTime) * 1e-9 : 0.016;
+        lastTabletTime = time;
+        if (tabletError) tabletError = tabletControl->frame(*tablet, loop.lastFrameMs(), dt);
+        layers.push_back(tablet->layer(in.leftGrip));
+      }
+    });
 
     XrLoopOptions lo2;
     lo2.frames = o->frames;
@@ -283,6 +315,8 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     } catch (...) {
       (void)finish();
       // The session goes before the renderer's Vulkan device it uses.
+      tabletControl.reset();
+      tablet.reset();
       room.reset();
       quadUpload.reset();
       input.reset();
@@ -291,6 +325,8 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
       throw;
     }
     auto saved = finish();
+    tabletControl.reset();
+    tablet.reset();
     room.reset();
     quadUpload.reset();
     const std::vector<std::string> profiles = input->suggestedProfiles();
@@ -300,6 +336,7 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
 
     if (!saved) return saved.error();
     if (!miniError) return miniError.error();
+    if (!tabletError) return tabletError.error();
     if (!stats) return stats.error();
     if (lost && !g.quiet)
       std::fprintf(stderr, "xr: the runtime ended the session (loss pending)%s\n",

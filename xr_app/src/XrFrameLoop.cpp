@@ -81,14 +81,17 @@ Result<XrLoopStats> XrFrameLoop::run(const XrLoopOptions& o) {
     XrFrameState fs{XR_TYPE_FRAME_STATE};
     CHECK_XR(xrWaitFrame(program_.session(), &wait, &fs));
     const auto now = Clock::now();
-    if (lastWait != Clock::time_point{})
-      stats.frameMs.push_back(std::chrono::duration<double, std::milli>(now - lastWait).count());
+    if (lastWait != Clock::time_point{}) {
+      lastFrameMs_ = std::chrono::duration<double, std::milli>(now - lastWait).count();
+      stats.frameMs.push_back(lastFrameMs_);
+    }
     lastWait = now;
     XrFrameBeginInfo begin{XR_TYPE_FRAME_BEGIN_INFO};
     CHECK_XR(xrBeginFrame(program_.session(), &begin));
 
     const bool focused = program_.state() == XR_SESSION_STATE_FOCUSED;
     XrInputState in = input_.sync(fs.predictedDisplayTime, focused);
+    if (inputFilter_) inputFilter_(in);
     const double dt = lastTime ? double(fs.predictedDisplayTime - lastTime) * 1e-9 : 0.0;
     lastTime = fs.predictedDisplayTime;
     {

@@ -54,6 +54,14 @@ class XrFrameLoop {
               std::mutex& shellMutex, std::function<void()> onEdit);
 
   void addExtraLayers(ExtraLayers f) { extraLayers_.push_back(std::move(f)); }
+  // Called on each frame's input before the interaction sees it (the
+  // tablet takes the trigger while the pointer is on it).
+  void setInputFilter(std::function<void(XrInputState&)> f) { inputFilter_ = std::move(f); }
+  // The thin view's settings (the tablet changes them).
+  const RenderParams& params() const { return params_; }
+  void setParams(const RenderParams& p) { params_ = p; }
+  // The last whole frame's wall time (ms; 0 before the second frame).
+  double lastFrameMs() const { return lastFrameMs_; }
   // The mean of this frame's eye positions in LOCAL (for billboards).
   glm::dvec3 headPosition() const { return head_; }
   // Runs until the session exits or is lost; the stats so far.
@@ -76,8 +84,10 @@ class XrFrameLoop {
   std::mutex& shellMutex_;
   std::function<void()> onEdit_;
   std::vector<ExtraLayers> extraLayers_;
+  std::function<void(XrInputState&)> inputFilter_;
   std::size_t lastLayerCount_ = 0;
   glm::dvec3 head_{0.0};
+  double lastFrameMs_ = 0.0;
   bool paintingReported_ = false;  // "xr: painting" said for this stroke
   XrEyeUpload upload_;             // the --capture read-back
   // The last rendered frame, for --capture.

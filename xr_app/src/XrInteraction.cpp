@@ -35,9 +35,14 @@ XrInteraction::XrInteraction(Shell& shell, const interaction::BrushIndex& index,
       tool_(start),
       T_local_flat_(T_local_flat),
       initial_(T_local_flat) {
+  setTool(start);
+}
+
+void XrInteraction::setTool(const ToolSettings& t) {
+  tool_ = t;
   const auto& cycle = xrToolCycle();
   for (std::size_t i = 0; i < cycle.size(); ++i)
-    if (cycle[i].tool == start.tool && (cycle[i].sign == start.sign || start.tool == Tool::Smooth))
+    if (cycle[i].tool == t.tool && (cycle[i].sign == t.sign || t.tool == Tool::Smooth))
       toolIndex_ = i;
 }
 

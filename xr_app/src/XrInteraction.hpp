@@ -43,6 +43,10 @@ class XrInteraction {
   const glm::dmat4& T_local_flat() const { return T_local_flat_; }
   const glm::dmat4& initialT_local_flat() const { return initial_; }
   const interaction::ToolSettings& tool() const { return tool_; }
+  // The tablet: the tool (A/B continue the cycle from it) and the panel's
+  // placement (its width).
+  void setTool(const interaction::ToolSettings& t);
+  void setT_local_flat(const glm::dmat4& T) { T_local_flat_ = T; }
   bool grabbing() const { return grabbing_; }
   bool painting() const { return painting_; }
   // The brush pointer in M_flat's frame while the aim pose is valid.

@@ -59,40 +59,10 @@ ImageRGBA floorGridImage(int pixels, double metres) {
   return img;
 }
 
-ImageRGBA tabletStatusImage(int width, int height, const interaction::ToolSettings& tool) {
-  ImageRGBA img(width, height);
-  glm::vec3 colour(1.0f);
-  if (tool.tool != interaction::Tool::Smooth)
-    colour = tool.sign > 0 ? glm::vec3(0.9f, 0.15f, 0.1f) : glm::vec3(0.1f, 0.3f, 0.95f);
-  auto logFraction = [](double v, double lo, double hi) {
-    return std::clamp(std::log(v / lo) / std::log(hi / lo), 0.0, 1.0);
-  };
-  const double strength = logFraction(tool.strength, 0.1, 100.0);
-  const double size = logFraction(tool.shape.angleDegrees, 0.5, 45.0);
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x) {
-      const float a = 0.85f;
-      glm::vec3 c(0.12f);
-      const bool border = x < 3 || y < 3 || x >= width - 3 || y >= height - 3;
-      const double fx = (x + 0.5) / width, fy = (y + 0.5) / height;
-      if (border)
-        c = glm::vec3(0.8f);
-      else if (fy < 0.3 && fx > 0.08 && fx < 0.92)
-        c = colour;  // the tool's colour
-      else if (fy > 0.45 && fy < 0.6 && fx > 0.08 && fx < 0.08 + 0.84 * strength)
-        c = colour;
-      else if (fy > 0.75 && fy < 0.9 && fx > 0.08 && fx < 0.08 + 0.84 * size)
-        c = glm::vec3(0.85f);
-      img.at(x, y) = glm::vec4(c * a, a);
-    }
-  return img;
-}
-
 XrRoomLayers::XrRoomLayers(const XrProgram& program)
     : program_(program),
       floor_(program, kFloorPixels, kFloorPixels),
       miniature_(program, kMiniaturePixels, kMiniaturePixels),
-      tablet_(program, 256, 192),
       laser_(program, 8, 128) {}
 
 ImageRGBA laserImage(int width, int height) {
@@ -137,25 +107,6 @@ void XrRoomLayers::appendLaser(XrEyeUpload& upload, const XrHandPose& rightAim,
   layers.push_back(laser_.layer(program_.localSpace(), p, {0.004, length}));
 }
 
-void XrRoomLayers::appendTablet(XrEyeUpload& upload, const XrHandPose& leftGrip,
-                                const interaction::ToolSettings& tool,
-                                std::vector<XrCompositionLayerBaseHeader*>& layers) {
-  if (!leftGrip.valid) return;
-  const bool changed = !tabletTool_ || tabletTool_->tool != tool.tool ||
-                       tabletTool_->sign != tool.sign || tabletTool_->strength != tool.strength ||
-                       tabletTool_->shape.angleDegrees != tool.shape.angleDegrees;
-  if (changed) {
-    tablet_.setImage(upload, tabletStatusImage(256, 192, tool));
-    tabletTool_ = tool;
-  }
-  // 0.2 m x 0.15 m, held above the grip and tilted towards the face.
-  EyePose p;
-  const glm::dquat tilt = glm::angleAxis(glm::radians(-40.0), glm::dvec3(1, 0, 0));
-  p.orientation = leftGrip.pose.orientation * tilt;
-  p.position = leftGrip.pose.position + leftGrip.pose.orientation * glm::dvec3(0.0, 0.08, -0.05);
-  layers.push_back(tablet_.layer(program_.localSpace(), p, {0.2, 0.15}));
-}
-
 void XrRoomLayers::uploadFloor(XrEyeUpload& upload) {
   if (floorUploaded_) return;
   floor_.setImage(upload, floorGridImage(kFloorPixels, kFloorMetres));
@@ -181,7 +132,7 @@ void XrRoomLayers::append(const glm::dmat4& T_local_flat, const glm::dvec3& flat
   }
   // The miniature: 0.4 m square, 0.3 m right of the panel's right edge,
   // facing the same way as the panel, lower than its centre.
-  if (miniature_.hasImage()) {
+  if (miniature_.hasImage() && miniatureVisible_) {
     const glm::dvec3 right(flatHi.x, 0.5 * (flatLo.y + flatHi.y), 0.0);
     const glm::dvec3 edge = glm::dvec3(T_local_flat * glm::dvec4(right, 1.0));
     const glm::dmat3 R = glm::dmat3(T_local_flat);

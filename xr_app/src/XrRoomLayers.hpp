@@ -3,8 +3,7 @@
 // STAGE floor (LOCAL 1.6 m down without STAGE), and a picture of the
 // classical view (the volume with M_curv and the crop box) on a stand
 // beside the panel — a first world-in-miniature: flat, re-rendered after
-// each stroke, not yet a 3-D miniature. The tablet (Dear ImGui) is meant to
-// be one more XrQuadLayer at the left grip pose.
+// each stroke, not yet a 3-D miniature. The tablet (Dear ImGui) is XrTablet.
 #pragma once
 
 #include <memory>
@@ -46,16 +45,12 @@ ImageRGBA floorGridImage(int pixels, double metres);
 // The laser: a bright core across the width, fading out along the length.
 ImageRGBA laserImage(int width, int height);
 
-// The tablet's placeholder until the Dear ImGui panel replaces it: a dark
-// card with the tool's colour (red +, blue −, white smooth) and two bars,
-// strength (log scale, 0.1 to 100 mm/s) and cone size (log scale, 0.5° to
-// 45°).
-ImageRGBA tabletStatusImage(int width, int height, const interaction::ToolSettings& tool);
-
 class XrRoomLayers {
  public:
   explicit XrRoomLayers(const XrProgram& program);
   void setMiniature(XrEyeUpload& upload, const ImageRGBA& image);
+  // The tablet's "context view" checkbox shows or hides the miniature.
+  void setMiniatureVisible(bool on) { miniatureVisible_ = on; }
   // Appends the floor and the miniature (beside the panel placed by
   // T_local_flat, whose M_flat box is [flatLo, flatHi]).
   void append(const glm::dmat4& T_local_flat, const glm::dvec3& flatLo, const glm::dvec3& flatHi,
@@ -66,18 +61,14 @@ class XrRoomLayers {
   // about its axis to face the head.
   void appendLaser(XrEyeUpload& upload, const XrHandPose& rightAim, const glm::dmat4& T_local_flat,
                    const glm::dvec3& headLocal, std::vector<XrCompositionLayerBaseHeader*>& layers);
-  // The tablet card at the left grip (re-uploaded when the tool changed).
-  void appendTablet(XrEyeUpload& upload, const XrHandPose& leftGrip,
-                    const interaction::ToolSettings& tool,
-                    std::vector<XrCompositionLayerBaseHeader*>& layers);
 
   static constexpr int kMiniaturePixels = 256;
 
  private:
   const XrProgram& program_;
-  XrQuadLayer floor_, miniature_, tablet_, laser_;
+  XrQuadLayer floor_, miniature_, laser_;
   bool floorUploaded_ = false;
-  std::optional<interaction::ToolSettings> tabletTool_;
+  bool miniatureVisible_ = true;
 };
 
 }  // namespace thinvol::app

@@ -55,7 +55,7 @@ XrSwapchains::~XrSwapchains() {
     if (c.swapchain) xrDestroySwapchain(c.swapchain);
 }
 
-VkImage XrSwapchains::acquire(std::uint32_t eye) {
+std::uint32_t XrSwapchains::acquireIndex(std::uint32_t eye) {
   Chain& c = chains_[eye];
   std::uint32_t index = 0;
   XrSwapchainImageAcquireInfo acq{XR_TYPE_SWAPCHAIN_IMAGE_ACQUIRE_INFO};
@@ -63,7 +63,7 @@ VkImage XrSwapchains::acquire(std::uint32_t eye) {
   XrSwapchainImageWaitInfo wait{XR_TYPE_SWAPCHAIN_IMAGE_WAIT_INFO};
   wait.timeout = XR_INFINITE_DURATION;
   CHECK_XR(xrWaitSwapchainImage(c.swapchain, &wait));
-  return c.images[index].image;
+  return index;
 }
 
 void XrSwapchains::release(std::uint32_t eye) {

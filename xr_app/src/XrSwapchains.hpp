@@ -24,7 +24,15 @@ class XrSwapchains {
   XrSwapchain handle(std::uint32_t eye) const { return chains_[eye].swapchain; }
 
   // Acquires and waits for the eye's next image; release() hands it back.
-  VkImage acquire(std::uint32_t eye);
+  VkImage acquire(std::uint32_t eye) { return image(eye, acquireIndex(eye)); }
+  // The same, as the index into the swapchain's images.
+  std::uint32_t acquireIndex(std::uint32_t eye);
+  std::uint32_t imageCount(std::uint32_t eye) const {
+    return std::uint32_t(chains_[eye].images.size());
+  }
+  VkImage image(std::uint32_t eye, std::uint32_t index) const {
+    return chains_[eye].images[index].image;
+  }
   void release(std::uint32_t eye);
 
  private:

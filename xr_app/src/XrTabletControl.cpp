@@ -1,0 +1,156 @@
+#include "XrTabletControl.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+namespace thinvol::app {
+
+namespace {
+
+std::string toolName(const interaction::ToolSettings& t) {
+  return std::string(interaction::toString(t.tool)) + (t.sign > 0 ? " +" : " -");
+}
+
+}  // namespace
+
+XrTabletControl::XrTabletControl(XrTabletTargets targets, const Volume& volume)
+    : t_(std::move(targets)) {
+  const RenderParams& p = t_.loop.params();
+  const auto [vmin, vmax] = volume.valueRange();
+  PanelState& s = state_;
+  s.mode = int(p.mode);
+  s.tfMin = float(p.tfMin);
+  s.tfMax = float(p.tfMax);
+  s.iso = float(p.iso);
+  s.valueMin = float(std::min(vmin, p.tfMin));
+  s.valueMax = float(std::max(vmax, p.tfMax));
+  s.step = float(p.stepVoxels);
+  s.front = float(t_.settings.front);
+  s.back = float(t_.settings.back);
+  s.lengthMax = float(
+      std::max({10.0 * volume.minSpacing(), 2.0 * t_.settings.front, 2.0 * t_.settings.back}));
+  s.context = true;  // the miniature is shown
+  s.brushSizeUnit = "deg";
+  s.brushSizeMin = 0.5f;
+  s.brushSizeMax = 45.0f;
+  s.showPanelWidth = true;
+  s.panelWidth = float(glm::length(glm::dvec3(t_.interaction.T_local_flat()[0])) *
+                       (t_.flatHi.x - t_.flatLo.x));
+  s.vertexCount = t_.shell.mesh.flat.size();
+  s.hasSession = bool(t_.save);
+}
+
+Result<void> XrTabletControl::frame(XrTablet& tablet, double frameMs, double dt) {
+  PanelState& s = state_;
+  const interaction::ToolSettings before = t_.interaction.tool();
+  s.tool = int(before.tool);
+  s.sign = before.sign;
+  s.strength = float(before.strength);
+  s.brushSize = float(before.shape.angleDegrees);
+  s.canUndo = t_.interaction.undo().canUndo();
+  s.canRedo = t_.interaction.undo().canRedo();
+  s.undoCount = t_.interaction.undo().undoCount();
+  s.frameMs = frameMs;
+  s.renders = t_.renderer.rendersIssued();
+  const float widthBefore = s.panelWidth;
+  const bool contextBefore = s.context;
+
+  const PanelActions a = tablet.draw(s, dt);
+
+  interaction::ToolSettings tool = before;
+  tool.tool = interaction::Tool(std::clamp(s.tool, 0, 4));
+  tool.sign = s.sign >= 0 ? +1 : -1;
+  tool.strength = std::max(0.0, double(s.strength));
+  tool.shape.angleDegrees = std::clamp(double(s.brushSize), 0.5, 45.0);
+  if (tool.tool != before.tool || tool.sign != before.sign || tool.strength != before.strength ||
+      tool.shape.angleDegrees != before.shape.angleDegrees) {
+    {
+      std::lock_guard<std::mutex> lock(t_.shellMutex);
+      t_.interaction.setTool(tool);
+    }
+    if (t_.verbose) std::fprintf(stderr, "xr: tablet tool %s\n", toolName(tool).c_str());
+    if (t_.markDirty) t_.markDirty();
+  }
+  if (a.viewChanged) {
+    RenderParams p = t_.loop.params();
+    p.mode = RenderMode(std::clamp(s.mode, 0, 3));
+    p.tfMin = s.tfMin;
+    p.tfMax = s.tfMax;
+    p.iso = s.iso;
+    p.stepVoxels = std::max(0.05, double(s.step));
+    if (!(p == t_.loop.params())) {
+      t_.loop.setParams(p);
+      {
+        std::lock_guard<std::mutex> lock(t_.shellMutex);
+        t_.settings.render = p;
+      }
+      if (t_.verbose)
+        std::fprintf(stderr, "xr: tablet view %s\n", std::string(toString(p.mode)).c_str());
+      if (t_.markDirty) t_.markDirty();
+    }
+  }
+  if (s.context != contextBefore) {
+    t_.room.setMiniatureVisible(s.context);
+    if (t_.verbose) std::fprintf(stderr, "xr: tablet miniature %s\n", s.context ? "on" : "off");
+  }
+  if (a.lengthsChanged) TV_TRY(applyLengths());
+  if (a.undo || a.redo) TV_TRY(undo(a.redo));
+  if (s.panelWidth != widthBefore) applyPanelWidth();
+  if (a.save && t_.save) {
+    auto r = t_.save();
+    s.status = r.ok() ? "saved" : "save failed: " + r.error().message();
+    if (t_.verbose) std::fprintf(stderr, "xr: tablet %s\n", s.status.c_str());
+  }
+  return {};
+}
+
+Result<void> XrTabletControl::applyLengths() {
+  std::lock_guard<std::mutex> lock(t_.shellMutex);
+  Shell& sh = t_.shell;
+  interaction::ChangeSet cs;
+  for (std::uint32_t v = 0; v < sh.front.size(); ++v) {
+    if (sh.front[v] == state_.front && sh.back[v] == state_.back) continue;
+    cs.changes.push_back({v, sh.front[v], state_.front, sh.back[v], state_.back, sh.mesh.curved[v],
+                          sh.mesh.curved[v]});
+    sh.front[v] = state_.front;
+    sh.back[v] = state_.back;
+  }
+  t_.settings.front = state_.front;
+  t_.settings.back = state_.back;
+  if (cs.empty()) return {};
+  t_.interaction.undo().push(std::move(cs));
+  if (t_.markDirty) t_.markDirty();
+  return t_.renderer.updateShellVertices(sh, 0, std::uint32_t(sh.front.size()));
+}
+
+Result<void> XrTabletControl::undo(bool redo) {
+  std::lock_guard<std::mutex> lock(t_.shellMutex);
+  Shell& sh = t_.shell;
+  const bool done = redo ? t_.interaction.undo().redo(sh) : t_.interaction.undo().undo(sh);
+  if (!done) return {};
+  if (t_.verbose) std::fprintf(stderr, "xr: tablet %s\n", redo ? "redo" : "undo");
+  if (t_.markDirty) t_.markDirty();
+  TV_TRY(t_.renderer.updateShellVertices(sh, 0, std::uint32_t(sh.front.size())));
+  return t_.renderer.updateShellFaces(sh, 0, std::uint32_t(sh.mesh.faces.size()));
+}
+
+void XrTabletControl::applyPanelWidth() {
+  // Rescale about the panel's centre, which stays where it is.
+  const double widthMm = std::max(t_.flatHi.x - t_.flatLo.x, 1e-9);
+  const glm::dmat4& T = t_.interaction.T_local_flat();
+  const double scale = glm::length(glm::dvec3(T[0]));
+  const double want = std::max(0.01, double(state_.panelWidth)) / widthMm;
+  const glm::dvec3 c = 0.5 * (t_.flatLo + t_.flatHi);
+  glm::dmat4 S = glm::translate(glm::dmat4(1.0), c);
+  S = glm::scale(S, glm::dvec3(want / scale));
+  S = glm::translate(S, -c);
+  {
+    std::lock_guard<std::mutex> lock(t_.shellMutex);
+    t_.interaction.setT_local_flat(T * S);
+  }
+  if (t_.verbose) std::fprintf(stderr, "xr: tablet panel width %.2f m\n", state_.panelWidth);
+}
+
+}  // namespace thinvol::app

@@ -1,0 +1,54 @@
+// What the tablet's panel asks, carried out in the XR session: the thin
+// view's settings (mode, transfer function, iso, step), the global front /
+// back lengths (one undoable change of every vertex), the tool, its sign,
+// strength and cone half-angle (degrees), undo / redo of strokes, save, the
+// panel's width in metres, and "context view", which shows or hides the
+// classical-view miniature. The XR app has no selection yet (the selection
+// buttons stay disabled), and the head is the camera (perspective, inside,
+// reset camera and crop box do nothing here).
+#pragma once
+
+#include <functional>
+#include <mutex>
+
+#include "Panel.hpp"
+#include "XrFrameLoop.hpp"
+#include "XrInteraction.hpp"
+#include "XrRoomLayers.hpp"
+#include "XrTablet.hpp"
+#include "interaction/Session.hpp"
+#include "renderer/Renderer.hpp"
+
+namespace thinvol::app {
+
+struct XrTabletTargets {
+  gpu::Renderer& renderer;
+  Shell& shell;
+  std::mutex& shellMutex;
+  XrInteraction& interaction;
+  XrFrameLoop& loop;
+  XrRoomLayers& room;
+  interaction::SessionSettings& settings;  // what the session saves (under shellMutex)
+  std::function<void()> markDirty;         // an edit to autosave (may be empty)
+  std::function<Result<void>()> save;      // the save button (empty: no session)
+  glm::dvec3 flatLo, flatHi;               // M_flat's box
+  bool verbose = false;
+};
+
+class XrTabletControl {
+ public:
+  XrTabletControl(XrTabletTargets targets, const Volume& volume);
+  // Draws the panel into the tablet and carries out what changed.
+  Result<void> frame(XrTablet& tablet, double frameMs, double dt);
+  const PanelState& state() const { return state_; }
+
+ private:
+  Result<void> applyLengths();
+  Result<void> undo(bool redo);
+  void applyPanelWidth();
+
+  XrTabletTargets t_;
+  PanelState state_;
+};
+
+}  // namespace thinvol::app
