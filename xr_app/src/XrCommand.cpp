@@ -17,6 +17,7 @@
 #include "XrBindings.hpp"
 #include "XrCheck.hpp"
 #include "XrFrameLoop.hpp"
+#include "XrMirror.hpp"
 #include "XrProgram.hpp"
 #include "XrRoomLayers.hpp"
 #include "XrTablet.hpp"
@@ -30,7 +31,8 @@ namespace {
 struct XrOptions {
   SceneInputOptions inputs;
   ViewOptions view;
-  std::string session, capture, eyeSize;
+  std::string session, capture, eyeSize, mirrorScreenshot;
+  bool mirror = false;
   std::optional<std::string> bindings;
   int frames = 0;
   double panelWidth = 0.0;
@@ -108,6 +110,12 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--eye-size", o->eyeSize,
                   "Eye image size WxH (default: the runtime's recommended size)")
       ->group("XR");
+  cmd->add_flag("--mirror", o->mirror,
+                "Show the left eye in a desktop window (never holds up the headset's frames)")
+      ->group("XR");
+  cmd->add_option("--mirror-screenshot", o->mirrorScreenshot,
+                  "With --mirror: PNG of the last frame the window showed")
+      ->group("XR");
   cmd->add_option("--bindings", o->bindings,
                   "Controller bindings TOML file over config/bindings.toml (docs/xr.md)")
       ->group("XR");
@@ -173,8 +181,18 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     }
     gpu::RendererOptions ro;
     TV_TRY((*program)->addRendererHooks(ro));
+    if (!o->mirrorScreenshot.empty() && !o->mirror)
+      return badInput("--mirror-screenshot", "needs --mirror");
+    std::unique_ptr<XrMirror> mirror;
+    if (o->mirror) {
+      // The window before the instance: its surface picks the device's queue.
+      auto m = XrMirror::open(eyeW > 0 ? eyeW : 640, eyeH > 0 ? eyeH : 480, ro);
+      if (!m) return m.error();
+      mirror = std::move(*m);
+    }
     auto renderer = gpu::Renderer::create(ro);
     if (!renderer) return renderer.error();
+    if (mirror) mirror->start((*renderer)->device(), !o->mirrorScreenshot.empty());
     TV_TRY((*renderer)->setVolume(scene.volume));
     TV_TRY((*renderer)->setShell(*shell));
     XrProgram& xrp = **program;
@@ -269,6 +287,9 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     XrTime lastTabletTime = 0;
     Result<void> tabletError;
     loop.setInputFilter([&](XrInputState& in) { tablet->takePointer(in); });
+    if (mirror)
+      loop.setMirror(
+          [&](VkImage image, VkFormat format, int w, int h) { mirror->show(image, format, w, h); });
     loop.addExtraLayers([&](XrTime time, const XrInputState& in,
                             std::vector<XrCompositionLayerBaseHeader*>& layers) {
       renderMiniature();
@@ -315,6 +336,7 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     } catch (...) {
       (void)finish();
       // The session goes before the renderer's Vulkan device it uses.
+      mirror.reset();
       tabletControl.reset();
       tablet.reset();
       room.reset();
@@ -325,6 +347,12 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
       throw;
     }
     auto saved = finish();
+    if (mirror && !o->mirrorScreenshot.empty() && mirror->lastImage().width > 0)
+      TV_TRY(writePng(o->mirrorScreenshot, mirror->lastImage()));
+    if (mirror && g.verbose)
+      std::fprintf(stderr, "xr: mirror showed %d frames, skipped %d\n", mirror->shown(),
+                   mirror->skipped());
+    mirror.reset();
     tabletControl.reset();
     tablet.reset();
     room.reset();

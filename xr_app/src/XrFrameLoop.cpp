@@ -208,6 +208,8 @@ Result<void> XrFrameLoop::renderFrame(const XrFrameState& fs, const XrInputState
       for (std::uint32_t e = 0; e < n; ++e)
         captured.push_back(upload_.readBack(targets[e], swapchains_.format(), swapchains_.width(),
                                             swapchains_.height()));
+    if (rendered && mirror_)
+      mirror_(targets[0], swapchains_.format(), swapchains_.width(), swapchains_.height());
     for (std::uint32_t e = 0; e < n; ++e) swapchains_.release(e);
     if (!rendered) return rendered.error();
     if (rendered->reused) ++stats.reused;

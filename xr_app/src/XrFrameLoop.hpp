@@ -57,6 +57,10 @@ class XrFrameLoop {
   // Called on each frame's input before the interaction sees it (the
   // tablet takes the trigger while the pointer is on it).
   void setInputFilter(std::function<void(XrInputState&)> f) { inputFilter_ = std::move(f); }
+  // Called with the left eye's swapchain image (COLOR_ATTACHMENT_OPTIMAL,
+  // to be left so) after each rendered frame, before it is released.
+  using Mirror = std::function<void(VkImage, VkFormat, int, int)>;
+  void setMirror(Mirror f) { mirror_ = std::move(f); }
   // The thin view's settings (the tablet changes them).
   const RenderParams& params() const { return params_; }
   void setParams(const RenderParams& p) { params_ = p; }
@@ -85,6 +89,7 @@ class XrFrameLoop {
   std::function<void()> onEdit_;
   std::vector<ExtraLayers> extraLayers_;
   std::function<void(XrInputState&)> inputFilter_;
+  Mirror mirror_;
   std::size_t lastLayerCount_ = 0;
   glm::dvec3 head_{0.0};
   double lastFrameMs_ = 0.0;
