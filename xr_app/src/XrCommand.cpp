@@ -114,7 +114,7 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
                 "Show the left eye in a desktop window (never holds up the headset's frames)")
       ->group("XR");
   cmd->add_option("--mirror-screenshot", o->mirrorScreenshot,
-                  "With --mirror: PNG of the last frame the window showed")
+                  "PNG of the last frame the --mirror window showed")
       ->group("XR");
   cmd->add_option("--bindings", o->bindings,
                   "Controller bindings TOML file over config/bindings.toml (docs/xr.md)")
@@ -125,6 +125,8 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     int eyeW = 0, eyeH = 0;
     if (!o->eyeSize.empty() && !parseEyeSize(o->eyeSize, eyeW, eyeH))
       return badInput("--eye-size", "expected WxH (1..8192), got '" + o->eyeSize + "'");
+    if (!o->mirrorScreenshot.empty() && !o->mirror)
+      return badInput("--mirror-screenshot", "needs --mirror");
     auto bindings = loadXrBindings(o->bindings);
     if (!bindings) return bindings.error();
 
@@ -181,8 +183,6 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     }
     gpu::RendererOptions ro;
     TV_TRY((*program)->addRendererHooks(ro));
-    if (!o->mirrorScreenshot.empty() && !o->mirror)
-      return badInput("--mirror-screenshot", "needs --mirror");
     std::unique_ptr<XrMirror> mirror;
     if (o->mirror) {
       // The window before the instance: its surface picks the device's queue.
