@@ -11,15 +11,16 @@
 #include "XrBrushFeedback.hpp"
 #include "XrEyeCamera.hpp"
 #include "XrRoomLayers.hpp"
+#include "XrTablet.hpp"
 #include "scene/Phantoms.hpp"
 
 namespace thinvol::app {
 
 namespace {
 
-// Every eye pixel's ray through the crop of the symmetric camera equals the
-// ray of the asymmetric frustum the eye reports as rendered.
-TEST(XrEyeCamera, CropOfSymmetricCameraIsTheAsymmetricFrustum) {
+// Every eye pixel's ray equals the ray of the runtime's asymmetric frustum
+// through that pixel, mapped into M_flat's frame.
+TEST(XrEyeCamera, EyeCameraIsTheRuntimesAsymmetricFrustum) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int iter = 0; iter < 200; ++iter) {
@@ -32,32 +33,20 @@ TEST(XrEyeCamera, CropOfSymmetricCameraIsTheAsymmetricFrustum) {
         defaultPanelPose(glm::dvec3(-100, -50, 0), glm::dvec3(300, 150, 0));
     const glm::dmat4 T_flat_local = glm::inverse(T_local_flat);
     EyeRender er = eyeRender(pose, fov, T_flat_local, W, H);
-    ASSERT_GE(er.cropX, 0);
-    ASSERT_GE(er.cropY, 0);
-    ASSERT_LE(er.cropX + W, er.camera.width);
-    ASSERT_LE(er.cropY + H, er.camera.height);
-    const double tl = std::tan(er.fov.left), tr = std::tan(er.fov.right);
-    const double tu = std::tan(er.fov.up), td = std::tan(er.fov.down);
-    // Square pixels; the runtime's frustum covered up to half a pixel (the
-    // snap), and matched within a pixel along the axis that sets the pitch.
-    const double p = (tr - tl) / W;
-    EXPECT_NEAR((tu - td) / H, p, 1e-12);
-    const double eps = 0.5 * p + 1e-12;
-    EXPECT_LE(tl, std::tan(fov.left) + eps);
-    EXPECT_GE(tr, std::tan(fov.right) - eps);
-    EXPECT_GE(tu, std::tan(fov.up) - eps);
-    EXPECT_LE(td, std::tan(fov.down) + eps);
-    const double dx = (tr - tl) - (std::tan(fov.right) - std::tan(fov.left));
-    const double dy = (tu - td) - (std::tan(fov.up) - std::tan(fov.down));
-    EXPECT_LE(std::min(std::abs(dx), std::abs(dy)), 1e-9);
+    ASSERT_EQ(er.camera.width, W);
+    ASSERT_EQ(er.camera.height, H);
+    EXPECT_EQ(er.fov.left, fov.left);
+    EXPECT_EQ(er.fov.down, fov.down);
+    const double tl = std::tan(fov.left), tr = std::tan(fov.right);
+    const double tu = std::tan(fov.up), td = std::tan(fov.down);
     const glm::dmat3 R = glm::dmat3(T_flat_local) * glm::mat3_cast(pose.orientation);
+    const glm::dvec3 eyeFlat = glm::dvec3(T_flat_local * glm::dvec4(pose.position, 1.0));
     for (int j : {0, H / 2, H - 1})
       for (int i : {0, W / 3, W - 1}) {
         glm::dvec3 dLocal(tl + (i + 0.5) * (tr - tl) / W, tu - (j + 0.5) * (tu - td) / H, -1.0);
         glm::dvec3 want = glm::normalize(R * dLocal);
-        Ray ray = er.camera.pixelRay(er.cropX + i, er.cropY + j);
+        Ray ray = er.camera.pixelRay(i, j);
         EXPECT_NEAR(glm::length(ray.direction - want), 0.0, 1e-9) << i << "," << j;
-        glm::dvec3 eyeFlat = glm::dvec3(T_flat_local * glm::dvec4(pose.position, 1.0));
         EXPECT_NEAR(glm::length(ray.origin - eyeFlat), 0.0, 1e-9);
       }
   }
@@ -162,25 +151,42 @@ TEST(XrBrushFeedback, RimWithStrengthPortionAndErase) {
 }
 
 // The floor grid: a line every 0.25 m (brighter every metre), transparent
-// between; the tablet card shows the tool's sign as red or blue.
-TEST(XrRoomLayers, FloorGridAndTabletCard) {
+// between.
+TEST(XrRoomLayers, FloorGrid) {
   const ImageRGBA g = floorGridImage(512, 4.0);  // 32 px per 0.25 m
   EXPECT_GT(g.at(0, 100).a, 0.0f);               // on the line x = 0
   EXPECT_GT(g.at(32, 100).a, 0.0f);              // x = 0.25 m
   EXPECT_EQ(g.at(16, 100).a, 0.0f);              // between lines
   EXPECT_GT(g.at(128, 100).a, g.at(32, 100).a);  // the metre line is brighter
   for (const auto& px : g.pixels) EXPECT_LE(std::max({px.r, px.g, px.b}), px.a);  // premultiplied
-  interaction::ToolSettings plus, minus;
-  minus.sign = -1;
-  const ImageRGBA a = tabletStatusImage(256, 192, plus), b = tabletStatusImage(256, 192, minus);
-  const glm::vec4 pa = a.at(128, 20), pb = b.at(128, 20);
-  EXPECT_GT(pa.r, pa.b);
-  EXPECT_GT(pb.b, pb.r);
-  // A stronger brush has a longer strength bar.
-  interaction::ToolSettings strong = plus;
-  strong.strength = 50.0;
-  const ImageRGBA s = tabletStatusImage(256, 192, strong);
-  EXPECT_NE(s.at(200, 100), a.at(200, 100));
+}
+
+// The tablet above the left grip, and the aim ray's hit in its pixels.
+TEST(XrTabletGeometry, PoseAndHit) {
+  EyePose grip;
+  grip.position = {-0.2, -0.3, -0.4};
+  grip.orientation = glm::normalize(glm::dquat(0.9, 0.1, -0.2, 0.05));
+  const EyePose t = XrTabletGeometry::pose(grip);
+  const glm::dvec3 n = t.orientation * glm::dvec3(0, 0, 1);
+  const glm::dvec3 xAxis = t.orientation * glm::dvec3(1, 0, 0);
+  const glm::dvec3 yAxis = t.orientation * glm::dvec3(0, 1, 0);
+  // From 0.3 m in front of the quad, straight at a point 5 cm right and
+  // 10 cm up of its centre: pixel (200 + 100, 300 - 200).
+  const glm::dvec3 target = t.position + 0.05 * xAxis + 0.1 * yAxis;
+  auto h = XrTabletGeometry::hit(t, target + 0.3 * n, -n);
+  ASSERT_TRUE(h.has_value());
+  EXPECT_NEAR(h->x, 300.0, 1e-9);
+  EXPECT_NEAR(h->y, 100.0, 1e-9);
+  // Obliquely at the same point.
+  const glm::dvec3 from = target + 0.2 * n + 0.1 * xAxis - 0.05 * yAxis;
+  h = XrTabletGeometry::hit(t, from, glm::normalize(target - from));
+  ASSERT_TRUE(h.has_value());
+  EXPECT_NEAR(h->x, 300.0, 1e-9);
+  EXPECT_NEAR(h->y, 100.0, 1e-9);
+  // Beside the quad, away from it, parallel to it: no hit.
+  EXPECT_FALSE(XrTabletGeometry::hit(t, t.position + 0.11 * xAxis + 0.3 * n, -n));
+  EXPECT_FALSE(XrTabletGeometry::hit(t, t.position + 0.3 * n, n));
+  EXPECT_FALSE(XrTabletGeometry::hit(t, t.position + 0.3 * n, xAxis));
 }
 
 }  // namespace

@@ -17,8 +17,11 @@
 #include "XrBindings.hpp"
 #include "XrCheck.hpp"
 #include "XrFrameLoop.hpp"
+#include "XrMirror.hpp"
 #include "XrProgram.hpp"
 #include "XrRoomLayers.hpp"
+#include "XrTablet.hpp"
+#include "XrTabletControl.hpp"
 #include "interaction/SessionAutosave.hpp"
 
 namespace thinvol::app {
@@ -28,7 +31,8 @@ namespace {
 struct XrOptions {
   SceneInputOptions inputs;
   ViewOptions view;
-  std::string session, capture, eyeSize;
+  std::string session, capture, eyeSize, mirrorScreenshot;
+  bool mirror = false;
   std::optional<std::string> bindings;
   int frames = 0;
   double panelWidth = 0.0;
@@ -106,6 +110,12 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--eye-size", o->eyeSize,
                   "Eye image size WxH (default: the runtime's recommended size)")
       ->group("XR");
+  cmd->add_flag("--mirror", o->mirror,
+                "Show the left eye in a desktop window (never holds up the headset's frames)")
+      ->group("XR");
+  cmd->add_option("--mirror-screenshot", o->mirrorScreenshot,
+                  "PNG of the last frame the --mirror window showed")
+      ->group("XR");
   cmd->add_option("--bindings", o->bindings,
                   "Controller bindings TOML file over config/bindings.toml (docs/xr.md)")
       ->group("XR");
@@ -115,6 +125,8 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     int eyeW = 0, eyeH = 0;
     if (!o->eyeSize.empty() && !parseEyeSize(o->eyeSize, eyeW, eyeH))
       return badInput("--eye-size", "expected WxH (1..8192), got '" + o->eyeSize + "'");
+    if (!o->mirrorScreenshot.empty() && !o->mirror)
+      return badInput("--mirror-screenshot", "needs --mirror");
     auto bindings = loadXrBindings(o->bindings);
     if (!bindings) return bindings.error();
 
@@ -171,8 +183,16 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     }
     gpu::RendererOptions ro;
     TV_TRY((*program)->addRendererHooks(ro));
+    std::unique_ptr<XrMirror> mirror;
+    if (o->mirror) {
+      // The window before the instance: its surface picks the device's queue.
+      auto m = XrMirror::open(eyeW > 0 ? eyeW : 640, eyeH > 0 ? eyeH : 480, ro);
+      if (!m) return m.error();
+      mirror = std::move(*m);
+    }
     auto renderer = gpu::Renderer::create(ro);
     if (!renderer) return renderer.error();
+    if (mirror) mirror->start((*renderer)->device(), !o->mirrorScreenshot.empty());
     TV_TRY((*renderer)->setVolume(scene.volume));
     TV_TRY((*renderer)->setShell(*shell));
     XrProgram& xrp = **program;
@@ -242,14 +262,47 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     // Before the loop: the first frame should not wait for the classical
     // pass (its first use builds its pipelines).
     renderMiniature();
-    loop.addExtraLayers(
-        [&](XrTime, const XrInputState& in, std::vector<XrCompositionLayerBaseHeader*>& layers) {
-          renderMiniature();
-          room->append(inter->T_local_flat(), lo, hi, layers);
-          room->appendLaser(*quadUpload, in.rightAim, inter->T_local_flat(), loop.headPosition(),
-                            layers);
-          room->appendTablet(*quadUpload, in.leftGrip, inter->tool(), layers);
-        });
+    // The tablet: the panel at the left grip, the right aim as its mouse.
+    auto tablet = std::make_unique<XrTablet>(xrp, (*renderer)->device());
+    XrTabletTargets targets{**renderer,
+                            *shell,
+                            shellMutex,
+                            *inter,
+                            loop,
+                            *room,
+                            settings,
+                            [&] {
+                              if (autosave) autosave->markDirty();
+                            },
+                            nullptr,
+                            lo,
+                            hi,
+                            g.verbose};
+    if (autosave)
+      targets.save = [&]() -> Result<void> {
+        autosave->markDirty();
+        return autosave->flush();
+      };
+    auto tabletControl = std::make_unique<XrTabletControl>(std::move(targets), scene.volume);
+    XrTime lastTabletTime = 0;
+    Result<void> tabletError;
+    loop.setInputFilter([&](XrInputState& in) { tablet->takePointer(in); });
+    if (mirror)
+      loop.setMirror(
+          [&](VkImage image, VkFormat format, int w, int h) { mirror->show(image, format, w, h); });
+    loop.addExtraLayers([&](XrTime time, const XrInputState& in,
+                            std::vector<XrCompositionLayerBaseHeader*>& layers) {
+      renderMiniature();
+      room->append(inter->T_local_flat(), lo, hi, layers);
+      room->appendLaser(*quadUpload, in.rightAim, inter->T_local_flat(), loop.headPosition(),
+                        layers);
+      if (in.leftGrip.valid) {
+        const double dt = lastTabletTime ? double(time - lastTabletTime) * 1e-9 : 0.016;
+        lastTabletTime = time;
+        if (tabletError) tabletError = tabletControl->frame(*tablet, loop.lastFrameMs(), dt);
+        layers.push_back(tablet->layer(in.leftGrip));
+      }
+    });
 
     XrLoopOptions lo2;
     lo2.frames = o->frames;
@@ -283,6 +336,9 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     } catch (...) {
       (void)finish();
       // The session goes before the renderer's Vulkan device it uses.
+      mirror.reset();
+      tabletControl.reset();
+      tablet.reset();
       room.reset();
       quadUpload.reset();
       input.reset();
@@ -291,6 +347,14 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
       throw;
     }
     auto saved = finish();
+    if (mirror && !o->mirrorScreenshot.empty() && mirror->lastImage().width > 0)
+      TV_TRY(writePng(o->mirrorScreenshot, mirror->lastImage()));
+    if (mirror && g.verbose)
+      std::fprintf(stderr, "xr: mirror showed %d frames, skipped %d\n", mirror->shown(),
+                   mirror->skipped());
+    mirror.reset();
+    tabletControl.reset();
+    tablet.reset();
     room.reset();
     quadUpload.reset();
     const std::vector<std::string> profiles = input->suggestedProfiles();
@@ -300,6 +364,7 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
 
     if (!saved) return saved.error();
     if (!miniError) return miniError.error();
+    if (!tabletError) return tabletError.error();
     if (!stats) return stats.error();
     if (lost && !g.quiet)
       std::fprintf(stderr, "xr: the runtime ended the session (loss pending)%s\n",
@@ -307,9 +372,10 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     if (!g.quiet) {
       std::fprintf(stderr,
                    "xr: %d frames (%d rendered), eye %dx%d (recommended %dx%d), median frame "
-                   "%.1f ms, median eyes render+upload %.1f ms, %zu strokes\n",
+                   "%.1f ms, median eyes render %.1f ms (GPU %.1f ms, %d frames reused), %zu "
+                   "strokes\n",
                    stats->total, stats->rendered, eyeW, eyeH, recW, recH, median(stats->frameMs),
-                   median(stats->renderMs), inter->strokes());
+                   median(stats->renderMs), median(stats->gpuMs), stats->reused, inter->strokes());
       std::string list;
       for (const auto& p : profiles) list += (list.empty() ? "" : ", ") + p;
       if (g.verbose) std::fprintf(stderr, "xr: bindings suggested for %s\n", list.c_str());

@@ -1,6 +1,7 @@
 // The frame loop of `thinvol xr`: events, input, interaction, and per frame
 // xrWaitFrame → xrBeginFrame → (when shouldRender) locate the views, render
-// each eye in M_flat's frame, upload it into the eye's swapchain image →
+// both eyes in M_flat's frame in one multiview frame straight into the
+// eyes' swapchain images (Renderer::renderFrame with external images) →
 // xrEndFrame with one projection layer (and the layers of `extraLayers`).
 // --capture writes the eyes and views.json (the poses, fields of view,
 // cameras and the panel placement a test needs to reproduce the frame).
@@ -34,7 +35,9 @@ struct XrLoopOptions {
 struct XrLoopStats {
   int rendered = 0, total = 0;   // frames with shouldRender, all frames
   std::vector<double> frameMs;   // wall time between xrWaitFrame returns
-  std::vector<double> renderMs;  // both eyes: render + upload
+  std::vector<double> renderMs;  // both eyes: render into the swapchains, end frame
+  std::vector<double> gpuMs;     // the frames rendered (not reused): GPU timestamps
+  int reused = 0;                // frames whose inputs were unchanged (image reused)
   int toolChanges = 0;
 };
 
@@ -51,6 +54,18 @@ class XrFrameLoop {
               std::mutex& shellMutex, std::function<void()> onEdit);
 
   void addExtraLayers(ExtraLayers f) { extraLayers_.push_back(std::move(f)); }
+  // Called on each frame's input before the interaction sees it (the
+  // tablet takes the trigger while the pointer is on it).
+  void setInputFilter(std::function<void(XrInputState&)> f) { inputFilter_ = std::move(f); }
+  // Called with the left eye's swapchain image (COLOR_ATTACHMENT_OPTIMAL,
+  // to be left so) after each rendered frame, before it is released.
+  using Mirror = std::function<void(VkImage, VkFormat, int, int)>;
+  void setMirror(Mirror f) { mirror_ = std::move(f); }
+  // The thin view's settings (the tablet changes them).
+  const RenderParams& params() const { return params_; }
+  void setParams(const RenderParams& p) { params_ = p; }
+  // The last whole frame's wall time (ms; 0 before the second frame).
+  double lastFrameMs() const { return lastFrameMs_; }
   // The mean of this frame's eye positions in LOCAL (for billboards).
   glm::dvec3 headPosition() const { return head_; }
   // Runs until the session exits or is lost; the stats so far.
@@ -73,10 +88,13 @@ class XrFrameLoop {
   std::mutex& shellMutex_;
   std::function<void()> onEdit_;
   std::vector<ExtraLayers> extraLayers_;
+  std::function<void(XrInputState&)> inputFilter_;
+  Mirror mirror_;
   std::size_t lastLayerCount_ = 0;
   glm::dvec3 head_{0.0};
+  double lastFrameMs_ = 0.0;
   bool paintingReported_ = false;  // "xr: painting" said for this stroke
-  XrEyeUpload upload_;
+  XrEyeUpload upload_;             // the --capture read-back
   // The last rendered frame, for --capture.
   std::vector<XrView> views_;
   std::vector<EyeRender> eyes_;
