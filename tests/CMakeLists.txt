@@ -64,7 +64,7 @@ if(THINVOL_DESKTOP_TEST_SOURCES)
                                                         THINVOL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(thinvol_desktop_tests thinvol)
   gtest_discover_tests(thinvol_desktop_tests DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "THINVOL_VALIDATION=1" TIMEOUT 300)
+    PROPERTIES ENVIRONMENT "THINVOL_VALIDATION=1" RUN_SERIAL TRUE TIMEOUT 300)
 endif()
 
 # The XR app on the real Monado runtime (null compositor) with both
@@ -82,7 +82,7 @@ if(THINVOL_XR_TEST_SOURCES)
     THINVOL_MONADO_MANIFEST="${PROJECT_SOURCE_DIR}/.deps/monado-v25.0.0/build/openxr_monado-dev.json")
   add_dependencies(thinvol_xr_tests thinvol)
   gtest_discover_tests(thinvol_xr_tests DISCOVERY_TIMEOUT 60
-    PROPERTIES RESOURCE_LOCK monado_xr TIMEOUT 300)
+    PROPERTIES RESOURCE_LOCK monado_xr RUN_SERIAL TRUE TIMEOUT 300)
 endif()
 
 # thinvol bench, run as a user runs it (--tiny), with the validation layer on.
