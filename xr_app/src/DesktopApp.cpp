@@ -26,7 +26,7 @@ DesktopApp::~DesktopApp() {
   // renderer's instance.
   if (swapchain_) swapchain_->waitIdle();
   imgui_.reset();
-  upload_.reset();
+  readback_.reset();
   swapchain_.reset();
   if (surface_ && renderer_) vkDestroySurfaceKHR(renderer_->instance().handle(), surface_, nullptr);
 }
@@ -76,7 +76,7 @@ Result<void> DesktopApp::init() {
   window_->framebufferSize(fw, fh);
   swapchain_->recreate(std::uint32_t(std::max(fw, 1)), std::uint32_t(std::max(fh, 1)));
   recreate_ = false;
-  upload_ = std::make_unique<DesktopViewUpload>(renderer_->device(), swapchain_->format());
+  readback_ = std::make_unique<DesktopReadback>(renderer_->device(), swapchain_->format());
   imgui_ = std::make_unique<DesktopImGui>(*window_, renderer_->device(), *swapchain_);
 
   const Camera& tc = data_.thin.camera;
@@ -149,19 +149,32 @@ RenderParams DesktopApp::currentParams() const {
   return p;
 }
 
-Result<void> DesktopApp::renderView() {
-  const Camera& cam = activeCamera().camera();
-  RenderParams params = currentParams();
-  gpu::GpuRenderStats stats;
-  auto image = state_.context ? renderer_->renderClassical(cam, params, &stats)
-                              : renderer_->renderThin(cam, params, &stats);
-  if (!image) return image.error();
-  swapchain_->waitIdle();  // the staging buffer may still be read by the last frame
-  upload_->setImage(*image);
-  ++renders_;
-  gpuMs_ = stats.gpuMs;
+Result<bool> DesktopApp::renderView(DesktopSwapchain::Frame& f) {
+  gpu::Frame frame{state_.context ? gpu::FrameKind::Classical : gpu::FrameKind::Thin,
+                   {activeCamera().camera()},
+                   currentParams(),
+                   true};
+  // The view is the image's top-left viewWidth_ x viewHeight_: the external
+  // image is given the view's size (the renderer's framebuffer, render area
+  // and viewport), the panel pass clears the rest.
+  const gpu::ExternalImage out{f.image,
+                               swapchain_->format(),
+                               viewWidth_,
+                               viewHeight_,
+                               0,
+                               VK_IMAGE_LAYOUT_UNDEFINED,
+                               VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+  gpu::FrameSync sync;
+  sync.waitSemaphores = {swapchain_->acquired()};
+  sync.waitStages = {VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT};
+  auto st = renderer_->renderFrame(frame, {&out, 1}, sync);
+  f.acquireWaited = true;  // submitted (the renderer waits for it), or the app stops
+  if (!st) return st.error();
   dirty_ = false;
-  return {};
+  if (st->reused) return false;
+  ++renders_;
+  gpuMs_ = st->gpuMs;
+  return true;
 }
 
 Result<bool> DesktopApp::frame(bool readBack) {
@@ -195,29 +208,28 @@ Result<bool> DesktopApp::frame(bool readBack) {
     applyPanel(a);
   }
   drawBrushFeedback();
-  const bool rendered = dirty_ || !upload_->hasImage();
-  if (rendered) {
-    if (auto r = renderView(); !r) {
-      ImGui::EndFrame();
-      return r.error();
-    }
-  }
   DesktopSwapchain::Frame f;
   if (!swapchain_->begin(f)) {
     recreate_ = true;
     ImGui::EndFrame();
     return false;
   }
-  upload_->record(f.cmd, f.image, ext, readBack && !options_.screenshot.empty());
-  imgui_->render(f.cmd, swapchain_->renderPass(), f.framebuffer, ext);
-  if (readBack && !options_.screenshotWindow.empty())
-    upload_->recordWindowReadBack(f.cmd, f.image, ext);
+  auto rendered = renderView(f);
+  if (!rendered) {
+    ImGui::EndFrame();
+    return rendered.error();
+  }
+  const VkExtent2D view{std::uint32_t(viewWidth_), std::uint32_t(viewHeight_)};
+  if (readBack && !options_.screenshot.empty()) readback_->recordView(f.cmd, f.image, view);
+  const VkRect2D rest{{viewWidth_, 0}, {ext.width - view.width, ext.height}};
+  imgui_->render(f.cmd, swapchain_->renderPass(), f.framebuffer, ext, rest);
+  if (readBack && !options_.screenshotWindow.empty()) readback_->recordWindow(f.cmd, f.image, ext);
   if (!swapchain_->end(f)) recreate_ = true;
   ++frames_;
   double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   frameMs_ = frames_ == 1 ? ms : 0.9 * frameMs_ + 0.1 * ms;
-  auto& times = rendered ? renderFrameTimes_ : frameTimes_;
+  auto& times = *rendered ? renderFrameTimes_ : frameTimes_;
   if (times.size() < 100000) times.push_back(ms);  // bounded for long sessions
   return true;
 }
@@ -280,11 +292,11 @@ Result<int> DesktopApp::runLoop() {
     }
     swapchain_->waitIdle();
     if (haveShot && !options_.screenshot.empty()) {
-      TV_TRY(writePng(options_.screenshot, upload_->readBackImage()));
+      TV_TRY(writePng(options_.screenshot, readback_->readBackView()));
       if (!g_.quiet) std::fprintf(stderr, "wrote %s\n", options_.screenshot.c_str());
     }
     if (haveShot && !options_.screenshotWindow.empty()) {
-      TV_TRY(writePng(options_.screenshotWindow, upload_->readBackWindow()));
+      TV_TRY(writePng(options_.screenshotWindow, readback_->readBackWindow()));
       if (!g_.quiet) std::fprintf(stderr, "wrote %s\n", options_.screenshotWindow.c_str());
     }
   }

@@ -2,9 +2,11 @@
 // session. DesktopApp.cpp holds the set-up and the frame loop, DesktopEdits.cpp
 // what the mouse, the keys and the panel do to the session.
 //
-// The 3-D view is re-rendered only when its inputs change (camera, render
-// settings, an edit, the view's size); other frames copy the last render
-// (renderCount() counts renders, for the bench's unchanged-frame check).
+// Every frame the renderer writes the 3-D view straight into the swapchain
+// image (Renderer::renderFrame with an external image); it re-renders only
+// when the frame's inputs changed (camera, render settings, an edit, the
+// view's size) and otherwise writes its last image again (renderCount()
+// counts renders, for the bench's unchanged-frame check).
 #pragma once
 
 #include <chrono>
@@ -16,8 +18,8 @@
 #include "Commands.hpp"
 #include "DesktopCamera.hpp"
 #include "DesktopImGui.hpp"
+#include "DesktopReadback.hpp"
 #include "DesktopSwapchain.hpp"
-#include "DesktopViewUpload.hpp"
 #include "DesktopWindow.hpp"
 #include "Panel.hpp"
 #include "SceneInputs.hpp"
@@ -72,7 +74,9 @@ class DesktopApp {
   // (minimised or the swapchain was recreated).
   Result<bool> frame(bool readBack);
   void layout(int fbWidth, int fbHeight);
-  Result<void> renderView();
+  // The view into the acquired image (rendered or reused), in one submission
+  // that waits on the acquire.
+  Result<bool> renderView(DesktopSwapchain::Frame& f);
   RenderParams currentParams() const;
   DesktopCamera& activeCamera() { return state_.context ? contextCamera_ : thinCamera_; }
 
@@ -103,7 +107,7 @@ class DesktopApp {
   std::unique_ptr<gpu::Renderer> renderer_;
   VkSurfaceKHR surface_ = VK_NULL_HANDLE;
   std::unique_ptr<DesktopSwapchain> swapchain_;
-  std::unique_ptr<DesktopViewUpload> upload_;
+  std::unique_ptr<DesktopReadback> readback_;
   std::unique_ptr<DesktopImGui> imgui_;
   bool recreate_ = true;
 
@@ -111,7 +115,7 @@ class DesktopApp {
   PanelState state_;
   DesktopCamera thinCamera_, contextCamera_;
   int viewWidth_ = 1, viewHeight_ = 1, panelWidth_ = 0;
-  bool dirty_ = true;
+  bool dirty_ = true;  // something the view shows changed: no idle wait until it is drawn
   std::size_t renders_ = 0, frames_ = 0;
   double gpuMs_ = -1.0, frameMs_ = 0.0;
   std::optional<std::chrono::steady_clock::time_point> lastFrame_;  // paint time steps

@@ -72,13 +72,19 @@ void DesktopImGui::newFrame() {
 }
 
 void DesktopImGui::render(VkCommandBuffer cmd, VkRenderPass pass, VkFramebuffer framebuffer,
-                          VkExtent2D extent) {
+                          VkExtent2D extent, VkRect2D clear) {
   ImGui::Render();
   VkRenderPassBeginInfo bi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
   bi.renderPass = pass;
   bi.framebuffer = framebuffer;
   bi.renderArea.extent = extent;
   vkCmdBeginRenderPass(cmd, &bi, VK_SUBPASS_CONTENTS_INLINE);
+  if (clear.extent.width > 0 && clear.extent.height > 0) {
+    VkClearAttachment a{VK_IMAGE_ASPECT_COLOR_BIT, 0, {}};
+    a.clearValue.color.float32[3] = 1.0f;
+    VkClearRect r{clear, 0, 1};
+    vkCmdClearAttachments(cmd, 1, &a, 1, &r);
+  }
   ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
   vkCmdEndRenderPass(cmd);
 }

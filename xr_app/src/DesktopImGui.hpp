@@ -21,8 +21,11 @@ class DesktopImGui {
 
   void setMinImageCount(std::uint32_t n);
   void newFrame();  // then draw with ImGui::...
-  // ImGui::Render() and the draw data recorded inside the panel pass.
-  void render(VkCommandBuffer cmd, VkRenderPass pass, VkFramebuffer framebuffer, VkExtent2D extent);
+  // ImGui::Render() and the draw data recorded inside the panel pass, after
+  // clearing clear (the part of the image the view does not cover) to
+  // opaque black; an empty rectangle clears nothing.
+  void render(VkCommandBuffer cmd, VkRenderPass pass, VkFramebuffer framebuffer, VkExtent2D extent,
+              VkRect2D clear);
 
  private:
   const gpu::Device& device_;

@@ -11,7 +11,8 @@ namespace {
 // UNORM first: the view image is stored as round(255 v) of the renderer's
 // (linear, premultiplied) values, exactly what `thinvol render` writes to its
 // PNG, so the window shows the same bytes. An sRGB-only surface gets the
-// values through the sRGB encode's inverse instead (see DesktopViewUpload).
+// values through the sRGB encode's inverse instead (the renderer's external
+// pass pre-decodes them, see renderer/ExternalTarget.hpp).
 VkSurfaceFormatKHR chooseFormat(VkPhysicalDevice pd, VkSurfaceKHR surface) {
   std::uint32_t n = 0;
   CHECK_VK(vkGetPhysicalDeviceSurfaceFormatsKHR(pd, surface, &n, nullptr));
@@ -36,8 +37,9 @@ DesktopSwapchain::DesktopSwapchain(const gpu::Device& device, VkSurfaceKHR surfa
   colorSpace_ = f.colorSpace;
   VkDevice d = device.handle();
 
-  // The view image is copied in (transfer) before the pass; the pass loads
-  // it and draws the panel over it.
+  // The renderer writes the view into the image (left in colour-attachment
+  // layout, possibly then read back for --screenshot) before the pass; the
+  // pass loads it, clears the panel's area and draws the panel over it.
   VkAttachmentDescription color{};
   color.format = format_;
   color.samples = VK_SAMPLE_COUNT_1_BIT;
@@ -45,7 +47,7 @@ DesktopSwapchain::DesktopSwapchain(const gpu::Device& device, VkSurfaceKHR surfa
   color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
   color.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
   color.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  color.initialLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+  color.initialLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
   color.finalLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
   VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
   VkSubpassDescription subpass{};
@@ -55,8 +57,8 @@ DesktopSwapchain::DesktopSwapchain(const gpu::Device& device, VkSurfaceKHR surfa
   VkSubpassDependency dep{};
   dep.srcSubpass = VK_SUBPASS_EXTERNAL;
   dep.dstSubpass = 0;
-  dep.srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
-  dep.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT;
+  dep.srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  dep.srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
   dep.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
   dep.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
   VkRenderPassCreateInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
@@ -118,7 +120,7 @@ void DesktopSwapchain::recreate(std::uint32_t width, std::uint32_t height) {
   destroyImages();
   VkSurfaceCapabilitiesKHR caps;
   CHECK_VK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(device_.physical(), surface_, &caps));
-  VkImageUsageFlags usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+  VkImageUsageFlags usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT |
                             VK_IMAGE_USAGE_TRANSFER_SRC_BIT;  // src: --screenshot reads it back
   CHECK((caps.supportedUsageFlags & usage) == usage);
   if (caps.currentExtent.width != UINT32_MAX) {
@@ -211,9 +213,11 @@ bool DesktopSwapchain::begin(Frame& frame) {
 
 bool DesktopSwapchain::end(const Frame& frame) {
   CHECK_VK(vkEndCommandBuffer(frame.cmd));
-  VkPipelineStageFlags wait = VK_PIPELINE_STAGE_TRANSFER_BIT;  // the first use is a clear
+  // The renderer's submission, before this one on the same queue, waited on
+  // the acquire semaphore (unless the frame drew no view).
+  VkPipelineStageFlags wait = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-  si.waitSemaphoreCount = 1;
+  si.waitSemaphoreCount = frame.acquireWaited ? 0 : 1;
   si.pWaitSemaphores = &acquired_;
   si.pWaitDstStageMask = &wait;
   si.commandBufferCount = 1;

@@ -2,7 +2,9 @@
 // and their views and framebuffers (recreated on resize), the render pass the
 // panel is drawn in (created once: the format never changes), and the frame
 // synchronisation (one frame in flight: the window is not the bottleneck,
-// the volume render is, and one fence keeps the staging buffer simple).
+// the volume render is). A frame is two submissions on the one queue: the
+// renderer's (Renderer::renderFrame into the acquired image, waiting on the
+// acquire semaphore) and ours (the panel pass, signalling the present's).
 #pragma once
 
 #include <cstdint>
@@ -31,6 +33,9 @@ class DesktopSwapchain {
     VkImage image = VK_NULL_HANDLE;
     VkFramebuffer framebuffer = VK_NULL_HANDLE;
     VkCommandBuffer cmd = VK_NULL_HANDLE;  // begun, one-time submit
+    // Set by whoever submitted work waiting on acquired() (the renderer);
+    // otherwise end() waits on it.
+    bool acquireWaited = false;
   };
   // Waits for the previous frame, acquires an image and begins the command
   // buffer. False: the swapchain is out of date (recreate, then try again).
@@ -38,6 +43,8 @@ class DesktopSwapchain {
   // Ends and submits the command buffer and presents. False: out of date or
   // suboptimal (recreate before the next frame).
   bool end(const Frame& frame);
+  // Signalled by the acquire of begin(); wait on it at COLOR_ATTACHMENT_OUTPUT.
+  VkSemaphore acquired() const { return acquired_; }
   // Blocks until the last submitted frame finished on the GPU.
   void waitIdle();
 
