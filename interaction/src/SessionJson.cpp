@@ -30,6 +30,12 @@ SessionInputFile fileFrom(const json& o, const std::string& path) {
   return f;
 }
 
+// A key added after version 1 was first written: absent -> fallback (older
+// session files still load, with the defaults); present, it must be a bool.
+bool optionalBool(const json& o, const std::string& path, const char* key, bool fallback) {
+  return o.contains(key) ? needBool(o, path, key) : fallback;
+}
+
 // An optional object: absent or null -> nullopt.
 const json* optionalObject(const json& o, const std::string& path, const char* key) {
   auto it = o.find(key);
@@ -145,7 +151,11 @@ json renderJson(const RenderParams& r) {
          {"opacity_scale", r.opacityScale},
          {"early_termination_alpha", r.earlyTerminationAlpha},
          {"iso_refinement", r.isoRefinement},
-         {"draw_surface", r.drawSurface}};
+         {"draw_surface", r.drawSurface},
+         {"preintegrated", r.preintegrated},
+         {"constant_thickness", r.constantThickness},
+         {"empty_space_skipping", r.emptySpaceSkipping},
+         {"wireframe", r.wireframe}};
   j["crop"] =
       r.crop ? json{{"lo", vec3Json(r.crop->lo)}, {"hi", vec3Json(r.crop->hi)}} : json(nullptr);
   return j;
@@ -168,6 +178,11 @@ RenderParams renderFrom(const json& o) {
   if (refine < 0 || refine > 64) throw SchemaError{"render.iso_refinement: must lie in 0..64"};
   r.isoRefinement = int(refine);
   r.drawSurface = needBool(o, p, "draw_surface");
+  const RenderParams defaults;
+  r.preintegrated = optionalBool(o, p, "preintegrated", defaults.preintegrated);
+  r.constantThickness = optionalBool(o, p, "constant_thickness", defaults.constantThickness);
+  r.emptySpaceSkipping = optionalBool(o, p, "empty_space_skipping", defaults.emptySpaceSkipping);
+  r.wireframe = optionalBool(o, p, "wireframe", defaults.wireframe);
   need(o, p, "crop");
   if (const json* c = optionalObject(o, p, "crop"))
     r.crop = Box{needVec3(*c, "render.crop", "lo"), needVec3(*c, "render.crop", "hi")};
@@ -281,6 +296,7 @@ json sessionToJson(const SessionIndex& index) {
   j["version"] = kSessionFormatVersion;
   j["inputs"] = inputsJson(s.inputs);
   j["view"] = json{{"front", s.front}, {"back", s.back}, {"context", s.context}};
+  j["view"]["overlay"] = s.overlay.empty() ? json(nullptr) : json(s.overlay);
   j["view"]["camera"] = s.camera ? cameraJson(*s.camera) : json(nullptr);
   j["render"] = renderJson(s.render);
   j["tool"] = toolJson(s.tool);
@@ -309,6 +325,12 @@ SessionIndex sessionFromJson(const json& j) {
   s.back = needNumber(view, "view", "back");
   if (s.front < 0.0 || s.back < 0.0) throw SchemaError{"view.front/back: must be >= 0"};
   s.context = needBool(view, "view", "context");
+  // Added in the same version 1 (absent in older files: no overlay).
+  if (auto it = view.find("overlay"); it != view.end() && !it->is_null()) {
+    if (!it->is_string() || (*it != "distortion" && *it != "crossing"))
+      throw SchemaError{"view.overlay: expected \"distortion\", \"crossing\" or null"};
+    s.overlay = it->get<std::string>();
+  }
   need(view, "view", "camera");
   if (const json* c = optionalObject(view, "view", "camera")) s.camera = cameraFrom(*c);
   s.render = renderFrom(needObject(j, "", "render"));

@@ -29,6 +29,11 @@ void expectSameSettings(const SessionSettings& a, const SessionSettings& b) {
   EXPECT_TRUE(sameBits(ra.earlyTerminationAlpha, rb.earlyTerminationAlpha));
   EXPECT_EQ(ra.isoRefinement, rb.isoRefinement);
   EXPECT_EQ(ra.drawSurface, rb.drawSurface);
+  EXPECT_EQ(ra.preintegrated, rb.preintegrated);
+  EXPECT_EQ(ra.constantThickness, rb.constantThickness);
+  EXPECT_EQ(ra.emptySpaceSkipping, rb.emptySpaceSkipping);
+  EXPECT_EQ(ra.wireframe, rb.wireframe);
+  EXPECT_EQ(a.overlay, b.overlay);
   ASSERT_EQ(ra.crop.has_value(), rb.crop.has_value());
   if (ra.crop) {
     EXPECT_TRUE(sameBits(ra.crop->lo, rb.crop->lo));
@@ -134,6 +139,59 @@ TEST_F(SessionTest, RoundTripKeepsEverything) {
   data = loadSession(session());
   ASSERT_TRUE(data.ok()) << data.error().message();
   EXPECT_TRUE(sameBits(data->front[5], 1e-300));
+}
+
+// Session files written before the march options, the wireframe and the
+// overlay were stored still load, with the defaults; present, the keys are
+// checked like the others.
+TEST_F(SessionTest, OlderFilesWithoutTheRenderOptionsLoadWithDefaults) {
+  save(session(), shell);
+  json written = json::parse(slurp(session() / "session.json"));
+  EXPECT_EQ(written["render"]["preintegrated"], true);
+  EXPECT_EQ(written["render"]["constant_thickness"], true);
+  EXPECT_EQ(written["render"]["empty_space_skipping"], false);
+  EXPECT_EQ(written["render"]["wireframe"], true);
+  EXPECT_EQ(written["view"]["overlay"], "crossing");
+  editJson([](json& j) {
+    for (const char* k :
+         {"preintegrated", "constant_thickness", "empty_space_skipping", "wireframe"})
+      j["render"].erase(k);
+    j["view"].erase("overlay");
+  });
+  auto old = loadSession(session());
+  ASSERT_TRUE(old.ok()) << old.error().message();
+  const RenderParams defaults;
+  EXPECT_EQ(old->settings.render.preintegrated, defaults.preintegrated);
+  EXPECT_EQ(old->settings.render.constantThickness, defaults.constantThickness);
+  EXPECT_EQ(old->settings.render.emptySpaceSkipping, defaults.emptySpaceSkipping);
+  EXPECT_EQ(old->settings.render.wireframe, defaults.wireframe);
+  EXPECT_EQ(old->settings.overlay, "");
+  // The other settings are unaffected.
+  SessionSettings want = settings;
+  want.render.preintegrated = defaults.preintegrated;
+  want.render.constantThickness = defaults.constantThickness;
+  want.render.emptySpaceSkipping = defaults.emptySpaceSkipping;
+  want.render.wireframe = defaults.wireframe;
+  want.overlay.clear();
+  expectSameSettings(want, old->settings);
+
+  editJson([](json& j) { j["render"]["wireframe"] = 1; });
+  expectRejected(loadSession(session()), "session.json",
+                 "render.wireframe: expected true or false");
+  editJson([](json& j) {
+    j["render"].erase("wireframe");
+    j["render"]["empty_space_skipping"] = "yes";
+  });
+  expectRejected(loadSession(session()), "session.json", "render.empty_space_skipping");
+  editJson([](json& j) {
+    j["render"].erase("empty_space_skipping");
+    j["view"]["overlay"] = "rainbow";
+  });
+  expectRejected(loadSession(session()), "session.json", "view.overlay");
+  editJson([](json& j) { j["view"]["overlay"] = nullptr; });
+  auto none = loadSession(session());
+  ASSERT_TRUE(none.ok()) << none.error().message();
+  EXPECT_EQ(none->settings.overlay, "");
 }
 
 TEST_F(SessionTest, RestoreRefusesAnotherMesh) {

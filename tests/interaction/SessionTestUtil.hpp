@@ -55,6 +55,12 @@ inline interaction::SessionSettings unusualSettings() {
   s.render.isoRefinement = 7;
   s.render.crop = Box{{-1.5, 2.0, 3.0}, {4.0, 5.0, 6.25}};
   s.render.drawSurface = false;
+  // Each the opposite of its default.
+  s.render.preintegrated = true;
+  s.render.constantThickness = true;
+  s.render.emptySpaceSkipping = false;
+  s.render.wireframe = true;
+  s.overlay = "crossing";
   s.front = 4.25;
   s.back = 2.25;
   s.context = true;

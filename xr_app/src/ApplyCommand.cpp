@@ -6,6 +6,7 @@
 
 #include "Commands.hpp"
 #include "SceneInputs.hpp"
+#include "SessionRenderOptions.hpp"
 #include "SessionScene.hpp"
 #include "ViewOptions.hpp"
 #include "interaction/Brush.hpp"
@@ -54,6 +55,7 @@ void viewFromSession(ViewOptions& v, const CLI::App& cmd, const interaction::Ses
     v.crop = {s.render.crop->lo.x, s.render.crop->lo.y, s.render.crop->lo.z,
               s.render.crop->hi.x, s.render.crop->hi.y, s.render.crop->hi.z};
   if (cmd.count("--no-surface") == 0) v.noSurface = !s.render.drawSurface;
+  if (cmd.count("--overlay") == 0 && !v.context) v.overlay = s.overlay;
 }
 
 }  // namespace
@@ -108,8 +110,8 @@ CommandRun addApplyCommand(CLI::App& app, const GlobalOptions& g) {
     if (!resolved.ok()) return resolved.error();
     const bool fromSession = shell.has_value();
     if (!fromSession) shell = Shell::build(std::move(scene.mesh), resolved->front, resolved->back);
-    // --clamp-crossing edits the lengths before the strokes (an overlay is
-    // not part of a session).
+    // --clamp-crossing edits the lengths before the strokes (an overlay
+    // changes nothing here; the session only records it).
     applyShellOptions(*shell, *resolved, g.quiet);
 
     // The render settings the session keeps: those of the view, except that
@@ -120,7 +122,9 @@ CommandRun addApplyCommand(CLI::App& app, const GlobalOptions& g) {
       params.earlyTerminationAlpha = settings.render.earlyTerminationAlpha;
       params.isoRefinement = settings.render.isoRefinement;
     }
+    if (fromSession) keepSessionRenderOptions(params, settings.render, cmd);
     settings.render = params;
+    if (!resolved->context) settings.overlay = resolved->overlay;  // kept for the thin view
     settings.context = resolved->context;
     if (!fromSession) {
       settings.front = resolved->front;

@@ -144,6 +144,7 @@ RenderParams DesktopApp::currentParams() const {
   p.tfMax = state_.tfMax;
   p.iso = state_.iso;
   p.stepVoxels = state_.step;
+  if (p.mode != RenderMode::Dvr) p.preintegrated = false;  // kept in the session's settings
   if (state_.context && state_.cropBox && selectedCount_ > 0)
     if (auto box = interaction::selectionBox(data_.shell, selection_)) p.crop = box;
   return p;

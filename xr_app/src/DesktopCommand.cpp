@@ -7,6 +7,7 @@
 
 #include "Commands.hpp"
 #include "DesktopApp.hpp"
+#include "SessionRenderOptions.hpp"
 #include "SessionScene.hpp"
 
 namespace thinvol::app {
@@ -46,6 +47,7 @@ void viewFromSession(ViewOptions& v, const CLI::App* cmd, const interaction::Ses
   v.back = s.back;
   if (!anyGiven(cmd, {"--context"})) v.context = s.context;
   if (!anyGiven(cmd, {"--no-surface"})) v.noSurface = !s.render.drawSurface;
+  if (!anyGiven(cmd, {"--overlay"})) v.overlay = s.overlay;
 }
 
 // The thin and the classical view of the same options: --eye/--target/--up
@@ -55,6 +57,7 @@ Result<void> resolveBoth(const ViewOptions& v, const LoadedScene& scene, Desktop
   ViewOptions thin = v, context = v;
   thin.context = false;
   thin.crop.clear();
+  thin.wireframe = false;  // the classical view's
   context.context = true;
   context.fit = false;
   context.overlay.clear();
@@ -113,6 +116,15 @@ Result<int> runDesktop(DesktopCliOptions& o, const CLI::App* cmd, const GlobalOp
   for (const auto& w : ds.scene.warnings)
     if (!g.quiet) std::fprintf(stderr, "warning: %s\n", w.c_str());
   TV_TRY(resolveBoth(view, ds.scene, ds));
+  // Each view's own options (--constant-thickness: thin, --wireframe:
+  // classical) live in both views' params, so that a session keeps both.
+  ds.thin.params.wireframe = ds.context.params.wireframe;
+  ds.context.params.constantThickness = ds.thin.params.constantThickness;
+  if (resume) {
+    keepSessionRenderOptions(ds.thin.params, ds.settings.render, cmd);
+    keepSessionRenderOptions(ds.context.params, ds.settings.render, cmd);
+  }
+  ds.settings.overlay = ds.thin.overlay;
   if (resume && ds.settings.camera && !anyGiven(cmd, kCameraOptions)) {
     // The session's camera, at this window's size.
     Camera c = *ds.settings.camera;

@@ -328,6 +328,7 @@ void DesktopApp::snapshot() {
     st = data_.settings;
     st.render = currentParams();
     st.render.crop = data_.context.params.crop;  // a selection's box is not a setting
+    st.render.preintegrated = data_.thin.params.preintegrated;  // also while in iso or mip
     st.context = state_.context;
     st.camera = thinCamera_.camera();
     st.tool = toolSettings();

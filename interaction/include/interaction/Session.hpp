@@ -67,9 +67,13 @@ struct SessionInputs {
 
 struct SessionSettings {
   SessionInputs inputs;
-  RenderParams render;             // mode, transfer function, iso, step, crop, ...
+  // Every RenderParams field: mode, transfer function, iso, step, crop, the
+  // march options (preintegrated, constantThickness, emptySpaceSkipping)
+  // and the classical view's wireframe.
+  RenderParams render;
   double front = 1.0, back = 1.0;  // the global --front/--back the session started from
   bool context = false;            // classical view
+  std::string overlay;             // the thin view's --overlay: "", "distortion" or "crossing"
   std::optional<Camera> camera;    // absent: the view's default framing
   ToolSettings tool;               // the tool in use
 };
