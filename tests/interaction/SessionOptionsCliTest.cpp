@@ -81,6 +81,47 @@ TEST_F(SessionOptionsCli, ApplyStoresTheOverlayOfTheThinView) {
   EXPECT_EQ(session(c)["view"]["overlay"], "distortion");
 }
 
+// config/render.toml holds the march options' defaults; the user's file
+// (~/.config/thinvol/render.toml) and --config override them, and a new
+// session stores what they said.
+TEST_F(SessionOptionsCli, UserConfigOverridesTheMarchDefaults) {
+  fs::path strokes = write("s.json", kStroke);
+  fs::path home = dir / "home", a = dir / "a", b = dir / "b", c = dir / "c", d = dir / "d";
+  fs::create_directories(home / ".config" / "thinvol");
+  spit(home / ".config" / "thinvol" / "render.toml",
+       "[render]\npreintegrated = true\nempty_space_skipping = false\n");
+  fs::path extra = write("extra.toml", "[render]\nconstant_thickness = true\n");
+  const std::string savedHome = std::getenv("HOME") ? std::getenv("HOME") : "";
+  setenv("HOME", home.c_str(), 1);
+  RunResult ra = run({"apply", "--demo", "scroll", "--mode", "dvr", "--strokes", strokes.string(),
+                      "--out", a.string()});
+  RunResult rb = run({"apply", "--demo", "scroll", "--mode", "dvr", "--config", extra.string(),
+                      "--strokes", strokes.string(), "--out", b.string()});
+  // Pre-integration is a dvr default only; constant thickness a thin-view one.
+  RunResult rc = run({"apply", "--demo", "scroll", "--mode", "mip", "--config", extra.string(),
+                      "--context", "--strokes", strokes.string(), "--out", c.string()});
+  spit(extra, "[render]\npreintegrated = 1\n");
+  RunResult rd = run({"apply", "--demo", "scroll", "--config", extra.string(), "--strokes",
+                      strokes.string(), "--out", d.string()});
+  setenv("HOME", savedHome.c_str(), 1);
+  ASSERT_EQ(ra.code, 0) << ra.err;
+  json r = session(a)["render"];
+  EXPECT_EQ(r["preintegrated"], true);
+  EXPECT_EQ(r["constant_thickness"], false);  // the shipped default
+  EXPECT_EQ(r["empty_space_skipping"], false);
+  ASSERT_EQ(rb.code, 0) << rb.err;
+  r = session(b)["render"];
+  EXPECT_EQ(r["preintegrated"], true);
+  EXPECT_EQ(r["constant_thickness"], true);
+  EXPECT_EQ(r["empty_space_skipping"], false);
+  ASSERT_EQ(rc.code, 0) << rc.err;
+  r = session(c)["render"];
+  EXPECT_EQ(r["preintegrated"], false);
+  EXPECT_EQ(r["constant_thickness"], false);
+  expectOneErrorLine(rd, extra.string(), "render.preintegrated must be true or false");
+  EXPECT_FALSE(fs::exists(d));
+}
+
 }  // namespace
 
 }  // namespace thinvol::test

@@ -121,8 +121,9 @@ CommandRun addApplyCommand(CLI::App& app, const GlobalOptions& g) {
       params.opacityScale = settings.render.opacityScale;
       params.earlyTerminationAlpha = settings.render.earlyTerminationAlpha;
       params.isoRefinement = settings.render.isoRefinement;
+      // The march options too (config defaults), unless their flags are given.
+      keepSessionRenderOptions(params, settings.render, cmd);
     }
-    if (fromSession) keepSessionRenderOptions(params, settings.render, cmd);
     settings.render = params;
     if (!resolved->context) settings.overlay = resolved->overlay;  // kept for the thin view
     settings.context = resolved->context;

@@ -36,6 +36,17 @@ Result<void> overlay(const fs::path& file, RenderConfig& c) {
   double refinement = c.isoRefinement;
   TV_TRY(number(t["render"]["iso_refinement"], "render.iso_refinement", refinement, 0.0, 40.0));
   c.isoRefinement = int(refinement);
+  auto flag = [&](toml::node_view<toml::node> n, const char* key, bool& out) -> Result<void> {
+    if (!n) return {};
+    auto v = n.value_exact<bool>();
+    if (!v) return badInput(file.string(), std::string(key) + " must be true or false");
+    out = *v;
+    return {};
+  };
+  TV_TRY(flag(t["render"]["preintegrated"], "render.preintegrated", c.preintegrated));
+  TV_TRY(flag(t["render"]["constant_thickness"], "render.constant_thickness", c.constantThickness));
+  TV_TRY(flag(t["render"]["empty_space_skipping"], "render.empty_space_skipping",
+              c.emptySpaceSkipping));
   if (auto* presets = t["tf_presets"].as_table()) {
     for (auto&& [name, node] : *presets) {
       auto* p = node.as_table();
@@ -69,6 +80,13 @@ Result<RenderConfig> loadRenderConfig(const std::optional<std::string>& userFile
     TV_TRY(overlay(*userFile, c));
   }
   return c;
+}
+
+void applyMarchDefaults(const RenderConfig& config, RenderParams& params, bool context) {
+  params.preintegrated =
+      params.preintegrated || (config.preintegrated && params.mode == RenderMode::Dvr);
+  params.constantThickness = params.constantThickness || (config.constantThickness && !context);
+  params.emptySpaceSkipping = params.emptySpaceSkipping && config.emptySpaceSkipping;
 }
 
 }  // namespace thinvol::app

@@ -158,6 +158,7 @@ Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene)
           glm::max(vec3(o.crop), glm::dvec3(o.crop[3], o.crop[4], o.crop[5]))};
     p.crop = b;
   }
+  applyMarchDefaults(*config, p, o.context);  // config/render.toml's, under the options
 
   glm::dvec3 lo, hi;
   boundingBox(scene.mesh.flat, lo, hi);
