@@ -11,6 +11,7 @@
 
 #include "Commands.hpp"
 #include "SceneInputs.hpp"
+#include "SessionRenderOptions.hpp"
 #include "SessionScene.hpp"
 #include "StopSignals.hpp"
 #include "ViewOptions.hpp"
@@ -164,8 +165,10 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     }
     for (const auto& w : scene.warnings)
       if (!g.quiet) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    if (continueSession && o->view.overlay.empty()) o->view.overlay = settings.overlay;
     auto view = resolveView(o->view, scene);
     if (!view) return view.error();
+    if (continueSession) keepSessionRenderOptions(view->params, settings.render, cmd);
     if (!shell) {
       shell = Shell::build(std::move(scene.mesh), view->front, view->back);
       settings.front = view->front;
@@ -174,6 +177,7 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     applyShellOptions(*shell, *view, g.quiet);
     settings.render = view->params;
     settings.context = view->context;
+    settings.overlay = view->overlay;
 
     // OpenXR: no runtime is its own exit code (the main job falls back).
     auto program = XrProgram::create(g.verbose);
