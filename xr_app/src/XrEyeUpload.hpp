@@ -22,6 +22,12 @@ namespace thinvol::app {
 
 // The 8-bit formats the uploader writes (R8G8B8A8 / B8G8R8A8, UNORM or SRGB).
 bool eyeFormatSupported(VkFormat format);
+
+// One image memory barrier on the colour aspect of layer 0, mip 0 (the eye,
+// quad-layer and mirror images).
+void recordColorBarrier(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to,
+                        VkAccessFlags srcAccess, VkAccessFlags dstAccess,
+                        VkPipelineStageFlags srcStage, VkPipelineStageFlags dstStage);
 bool eyeFormatIsSrgb(VkFormat format);
 
 class XrEyeUpload {
