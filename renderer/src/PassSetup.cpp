@@ -107,4 +107,30 @@ DeviceHandle<VkQueryPool> timestampQueries(const Device& device, const std::stri
   return DeviceHandle<VkQueryPool>(device.handle(), qp, vkDestroyQueryPool);
 }
 
+FixedPipelineState::FixedPipelineState() {
+  ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+  vp.viewportCount = 1;
+  vp.scissorCount = 1;
+  rs.polygonMode = VK_POLYGON_MODE_FILL;
+  rs.cullMode = VK_CULL_MODE_NONE;
+  rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+  rs.lineWidth = 1.0f;
+  ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+  blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT |
+                         VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+  cb.attachmentCount = 1;
+  cb.pAttachments = &blend;
+  dy.dynamicStateCount = std::uint32_t(dyn.size());
+  dy.pDynamicStates = dyn.data();
+}
+
+void FixedPipelineState::apply(VkGraphicsPipelineCreateInfo& info) const {
+  info.pInputAssemblyState = &ia;
+  info.pViewportState = &vp;
+  info.pRasterizationState = &rs;
+  info.pMultisampleState = &ms;
+  info.pColorBlendState = &cb;
+  info.pDynamicState = &dy;
+}
+
 }  // namespace thinvol::gpu

@@ -51,6 +51,30 @@ DeviceHandle<VkFramebuffer> framebuffer(const Device& device, VkRenderPass rende
                                         std::span<const VkImageView> views, int width, int height,
                                         const std::string& name);
 
+// The fixed-function state every pipeline of the passes shares: triangle
+// lists, one dynamic viewport and scissor, no culling (M_flat and M_curv are
+// seen from both sides), one sample, one colour attachment written whole
+// without blending. Holds pointers into itself: build it in place.
+struct FixedPipelineState {
+  FixedPipelineState();
+  FixedPipelineState(const FixedPipelineState&) = delete;
+  FixedPipelineState& operator=(const FixedPipelineState&) = delete;
+  // Points info's input-assembly, viewport, rasterisation, multisample,
+  // colour-blend and dynamic states here.
+  void apply(VkGraphicsPipelineCreateInfo& info) const;
+
+  VkPipelineInputAssemblyStateCreateInfo ia{
+      VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+  VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+  VkPipelineRasterizationStateCreateInfo rs{
+      VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+  VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+  VkPipelineColorBlendAttachmentState blend{};
+  VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+  std::array<VkDynamicState, 2> dyn{VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+  VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+};
+
 // Two timestamp queries (start, end), or an empty handle when the queue has
 // no timestamps.
 DeviceHandle<VkQueryPool> timestampQueries(const Device& device, const std::string& name);
