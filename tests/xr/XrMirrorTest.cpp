@@ -53,12 +53,8 @@ TEST(XrMirror, WindowShowsTheLeftEyeWithoutHoldingUpTheSession) {
                    shot.string(), "--capture", cap.string()}) +
       " </dev/null >" + quote((dir / "out.txt").string()) + " 2>" +
       quote((dir / "err.txt").string());
-  pid_t pid = ::fork();
+  const pid_t pid = spawnShell(cmd);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
   bool windowSeen = false, exited = false;
   int status = 0;
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(180);

@@ -42,20 +42,7 @@ RemoteData restState() {
   return d;
 }
 
-class XrRemote : public ::testing::Test {
- protected:
-  fs::path dir;
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir = fs::temp_directory_path() /
-          (std::string("thinvol-xr-") + info->name() + "-" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir);
-  }
-};
+class XrRemote : public XrTestDir {};
 
 TEST_F(XrRemote, ControllerPaintsGrabsAndCyclesTools) {
   SKIP_WITHOUT_MONADO();
@@ -66,12 +53,8 @@ TEST_F(XrRemote, ControllerPaintsGrabsAndCyclesTools) {
                                        "--session", session.string(), "--capture", cap.string()}) +
                           " </dev/null >" + quote(outFile.string()) + " 2>" +
                           quote(errFile.string());
-  pid_t pid = ::fork();
+  const pid_t pid = spawnShell(cmd);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
 
   // The sender: connects as soon as the runtime listens, then sends the
   // current state every 10 ms.

@@ -16,19 +16,8 @@ namespace thinvol::test {
 
 namespace {
 
-class XrSimulated : public ::testing::Test {
+class XrSimulated : public XrTestDir {
  protected:
-  fs::path dir;
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir = fs::temp_directory_path() /
-          (std::string("thinvol-xr-") + info->name() + "-" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir);
-  }
   XrRun run(const std::string& env, const std::vector<std::string>& args) {
     std::string cmd = env + " " + commandLine(args) + " </dev/null >" +
                       quote((dir / "out.txt").string()) + " 2>" + quote((dir / "err.txt").string());

@@ -44,20 +44,7 @@ RemotePose aimAt(double x, double y) {
   return r;
 }
 
-class XrTablet : public ::testing::Test {
- protected:
-  fs::path dir;
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir = fs::temp_directory_path() /
-          (std::string("thinvol-xr-") + info->name() + "-" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir);
-  }
-};
+class XrTablet : public XrTestDir {};
 
 TEST_F(XrTablet, AimAndTriggerClickThePanelsWidgets) {
   SKIP_WITHOUT_MONADO();
@@ -68,12 +55,8 @@ TEST_F(XrTablet, AimAndTriggerClickThePanelsWidgets) {
                                        "--session", session.string(), "--capture", cap.string()}) +
                           " </dev/null >" + quote(outFile.string()) + " 2>" +
                           quote(errFile.string());
-  pid_t pid = ::fork();
+  const pid_t pid = spawnShell(cmd);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
   std::mutex stateMutex;
   RemoteData state;
   state.head.center.position = {0.0f, 1.6f, 0.0f};

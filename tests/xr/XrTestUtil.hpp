@@ -67,6 +67,34 @@ inline std::string xrEnvironment(Driver d) {
   return env;
 }
 
+// A fresh folder per test, `dir`, removed after a passing test (kept with
+// the app's logs when it fails).
+class XrTestDir : public ::testing::Test {
+ protected:
+  fs::path dir;
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir = fs::temp_directory_path() /
+          (std::string("thinvol-xr-") + info->name() + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir);
+  }
+};
+
+// Runs `sh -c command` in a child process (command starts with `exec`, so
+// the pid is the app's); -1 when fork fails.
+inline pid_t spawnShell(const std::string& command) {
+  pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
+
 inline std::string commandLine(const std::vector<std::string>& args) {
   std::string cmd = quote(THINVOL_BINARY);
   for (const auto& a : args) cmd += " " + quote(a);
