@@ -69,6 +69,7 @@ PanelActions Panel::draw(PanelState& s, float x, float y, float width, float hei
 
   ImGui::Separator();
   ImGui::Text("Selection: %zu of %zu vertices", s.selected, s.vertexCount);
+  if (s.showSelectMode) ImGui::Checkbox("select mode (trigger drags a rectangle)", &s.selectMode);
   ImGui::DragFloatRange2("expand", &s.expandMin, &s.expandMax, 0.05f, 0.0f, 1000.0f, "%.2f",
                          "%.2f mm");
   ImGui::BeginDisabled(s.selected == 0);

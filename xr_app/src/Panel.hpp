@@ -34,7 +34,9 @@ struct PanelState {
   // XR only (shown, but disabled, on the desktop): the panel's width in metres.
   bool showPanelWidth = false;
   float panelWidth = 1.0f;
-  // Selection.
+  // Selection. XR only (not drawn on the desktop, whose right drag selects):
+  // select mode, where the trigger drags the rectangle instead of painting.
+  bool showSelectMode = false, selectMode = false;
   float expandMin = 0.0f, expandMax = 2.0f;
   std::size_t selected = 0, vertexCount = 0;
   // Read-only status.

@@ -11,6 +11,10 @@ XrBrushFeedback::XrBrushFeedback(Shell& shell) : shell_(shell) {
   base_ = shell_.overlay;
 }
 
+void XrBrushFeedback::setBase(std::uint32_t first, std::uint32_t count) {
+  std::copy_n(shell_.overlay.begin() + first, count, base_.begin() + first);
+}
+
 double XrBrushFeedback::strengthFraction(double strength) {
   return std::clamp(strength / 10.0, 0.0, 1.0);
 }

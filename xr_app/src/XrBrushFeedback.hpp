@@ -33,6 +33,10 @@ class XrBrushFeedback {
                const std::optional<interaction::PointerRay>& pointer,
                const interaction::ToolSettings& tool, double pressure);
 
+  // The overlay of [first, first + count) was rewritten by its owner (the
+  // selection): it is the base from now on (count 0: nothing).
+  void setBase(std::uint32_t first, std::uint32_t count);
+
   // The portion of the rim in colour for an effective strength (mm/s):
   // strength / 10, at most the whole rim.
   static double strengthFraction(double strength);

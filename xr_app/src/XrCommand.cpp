@@ -254,9 +254,12 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     const Camera miniCamera = miniatureCamera(scene.volume);
     std::size_t miniStrokes = SIZE_MAX;
     Result<void> miniError;
+    std::optional<Box> miniCrop;  // the tablet's crop box (the selection's M_curv box)
     auto renderMiniature = [&] {
       if (miniStrokes == inter->strokes() || !miniError) return;
-      auto img = (*renderer)->renderClassical(miniCamera, view->params);
+      RenderParams miniParams = view->params;
+      miniParams.crop = miniCrop;
+      auto img = (*renderer)->renderClassical(miniCamera, miniParams);
       if (img)
         room->setMiniature(*quadUpload, *img);
       else
@@ -282,6 +285,10 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
                             lo,
                             hi,
                             g.verbose};
+    targets.setCrop = [&](std::optional<Box> crop) {
+      miniCrop = crop;
+      miniStrokes = SIZE_MAX;  // re-rendered at the next frame
+    };
     if (autosave)
       targets.save = [&]() -> Result<void> {
         autosave->markDirty();

@@ -38,6 +38,18 @@ json vec3(const glm::dvec3& v) {
   return {v.x, v.y, v.z};
 }
 
+// The selection (count, the last drag's rectangle in M_flat's xy, the
+// M_curv box; null when none).
+json selectionJson(const XrInteraction& inter) {
+  const XrSelection& s = inter.selection();
+  const auto rect = s.rect();
+  const auto box = s.box();
+  return {{"select_mode", inter.selectMode()},
+          {"count", s.count()},
+          {"rect_flat", rect ? json{rect->x, rect->y, rect->z, rect->w} : json(nullptr)},
+          {"box", box ? json{{"lo", vec3(box->lo)}, {"hi", vec3(box->hi)}} : json(nullptr)}};
+}
+
 }  // namespace
 
 XrFrameLoop::XrFrameLoop(XrProgram& program, gpu::Renderer& renderer, XrSwapchains& swapchains,
@@ -99,6 +111,7 @@ Result<XrLoopStats> XrFrameLoop::run(const XrLoopOptions& o) {
       const auto toolBefore = interaction_.tool();
       const bool grabBefore = interaction_.grabbing();
       const std::size_t strokesBefore = interaction_.strokes();
+      const bool selectingBefore = interaction_.selection().dragging();
       XrInteraction::Update u = interaction_.update(in, dt);
       const auto& tool = interaction_.tool();
       if (tool.tool != toolBefore.tool || tool.sign != toolBefore.sign) {
@@ -115,14 +128,25 @@ Result<XrLoopStats> XrFrameLoop::run(const XrLoopOptions& o) {
         if (u.edited() && !paintingReported_) std::fprintf(stderr, "xr: painting\n");
         if (interaction_.strokes() != strokesBefore)
           std::fprintf(stderr, "xr: stroke %zu\n", interaction_.strokes());
+        if (interaction_.selection().dragging() != selectingBefore) {
+          if (interaction_.selection().dragging())
+            std::fprintf(stderr, "xr: selecting\n");
+          else
+            std::fprintf(stderr, "xr: selection %zu vertices\n", interaction_.selection().count());
+        }
       }
       if (u.edited()) paintingReported_ = true;
       if (!interaction_.painting()) paintingReported_ = false;
+      // The selection's overlay (this frame's drag, the tablet's expand or
+      // clear) is the base the brush feedback draws over.
+      const XrSelection::Range sel = interaction_.selection().takeChanged();
+      feedback_.setBase(sel.first, sel.count);
       XrBrushFeedback::Range fb = feedback_.update(interaction_.index(), interaction_.pointer(),
                                                    interaction_.tool(), in.trigger);
       // One upload of the union of what the edit and the feedback touched.
       std::uint32_t first = UINT32_MAX, end = 0;
-      for (auto [f, c] : {std::pair{u.first, u.count}, std::pair{fb.first, fb.count}})
+      for (auto [f, c] : {std::pair{u.first, u.count}, std::pair{fb.first, fb.count},
+                          std::pair{sel.first, sel.count}})
         if (c > 0) {
           first = std::min(first, f);
           end = std::max(end, f + c);
@@ -213,7 +237,10 @@ Result<void> XrFrameLoop::renderFrame(const XrFrameState& fs, const XrInputState
     for (std::uint32_t e = 0; e < n; ++e) swapchains_.release(e);
     if (!rendered) return rendered.error();
     if (rendered->reused) ++stats.reused;
-    if (rendered->gpuMs > 0.0) stats.gpuMs.push_back(rendered->gpuMs);
+    if (rendered->gpuMs > 0.0) {
+      stats.gpuMs.push_back(rendered->gpuMs);
+      lastGpuMs_ = rendered->gpuMs;
+    }
     for (std::uint32_t e = 0; e < n; ++e) {
       auto& pv = projViews[e];
       pv = {XR_TYPE_COMPOSITION_LAYER_PROJECTION_VIEW};
@@ -301,6 +328,7 @@ Result<void> XrFrameLoop::writeCapture(const std::string& dir, const XrFrameStat
                 {"angle_deg", tool.shape.angleDegrees},
                 {"changes", stats.toolChanges}}},
               {"strokes", interaction_.strokes()},
+              {"selection", selectionJson(interaction_)},
               {"layers", lastLayerCount_},
               {"hands", hand}};
   const std::string text = doc.dump(2) + "\n";

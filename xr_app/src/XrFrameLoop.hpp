@@ -4,7 +4,8 @@
 // eyes' swapchain images (Renderer::renderFrame with external images) →
 // xrEndFrame with one projection layer (and the layers of `extraLayers`).
 // --capture writes the eyes and views.json (the poses, fields of view,
-// cameras and the panel placement a test needs to reproduce the frame).
+// cameras and the panel placement a test needs to reproduce the frame, and
+// the selection).
 #pragma once
 
 #include <atomic>
@@ -66,6 +67,8 @@ class XrFrameLoop {
   void setParams(const RenderParams& p) { params_ = p; }
   // The last whole frame's wall time (ms; 0 before the second frame).
   double lastFrameMs() const { return lastFrameMs_; }
+  // The last rendered frame's GPU time (ms, timestamps; -1 before one).
+  double lastGpuMs() const { return lastGpuMs_; }
   // The mean of this frame's eye positions in LOCAL (for billboards).
   glm::dvec3 headPosition() const { return head_; }
   // Runs until the session exits or is lost; the stats so far.
@@ -93,6 +96,7 @@ class XrFrameLoop {
   std::size_t lastLayerCount_ = 0;
   glm::dvec3 head_{0.0};
   double lastFrameMs_ = 0.0;
+  double lastGpuMs_ = -1.0;
   bool paintingReported_ = false;  // "xr: painting" said for this stroke
   XrEyeUpload upload_;             // the --capture read-back
   // The last rendered frame, for --capture.

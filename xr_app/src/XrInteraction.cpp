@@ -34,8 +34,16 @@ XrInteraction::XrInteraction(Shell& shell, const interaction::BrushIndex& index,
       index_(index),
       tool_(start),
       T_local_flat_(T_local_flat),
-      initial_(T_local_flat) {
+      initial_(T_local_flat),
+      selection_(shell) {
   setTool(start);
+}
+
+void XrInteraction::setSelectMode(bool on) {
+  if (on == selectMode_) return;
+  if (on) finishStroke();
+  if (!on) selection_.endDrag();
+  selectMode_ = on;
 }
 
 void XrInteraction::setTool(const ToolSettings& t) {
@@ -83,6 +91,7 @@ XrInteraction::Update XrInteraction::update(const XrInputState& in, double dt) {
     if (!grabbing_ && in.squeeze > 0.5f) {
       grabbing_ = true;
       finishStroke();
+      selection_.endDrag();
       T_grip_flat_ = glm::inverse(T_local_grip) * T_local_flat_;
     } else if (grabbing_ && in.squeeze < 0.4f) {
       grabbing_ = false;
@@ -97,6 +106,11 @@ XrInteraction::Update XrInteraction::update(const XrInputState& in, double dt) {
     const glm::dvec3 dir = in.rightAim.pose.orientation * glm::dvec3(0, 0, -1);
     pointer_ =
         interaction::pointerFromPose(glm::inverse(T_local_flat_), in.rightAim.pose.position, dir);
+  }
+  if (selectMode_) {
+    pointer_.reset();
+    if (!grabbing_) selection_.update(in, T_local_flat_);
+    return out;
   }
   const bool pressing = in.trigger > 0.02f && pointer_ && !grabbing_;
   if (!pressing) {

@@ -3,7 +3,8 @@
 // right aim + trigger paints with the current tool (pressure = trigger
 // value, the cone's apex at the controller, in M_flat's frame), thumbstick
 // x/y scale strength/size, A/B step through the tools. One trigger press is
-// one undoable stroke.
+// one undoable stroke. In select mode (the tablet's toggle) the trigger does
+// not paint: it drags the selection rectangle of XrSelection instead.
 #pragma once
 
 #include <cstdint>
@@ -13,6 +14,7 @@
 #include <glm/glm.hpp>
 
 #include "XrInput.hpp"
+#include "XrSelection.hpp"
 #include "interaction/Brush.hpp"
 #include "interaction/Tools.hpp"
 #include "interaction/UndoStack.hpp"
@@ -47,9 +49,16 @@ class XrInteraction {
   // placement (its width).
   void setTool(const interaction::ToolSettings& t);
   void setT_local_flat(const glm::dmat4& T) { T_local_flat_ = T; }
+  // Select mode: the trigger selects (XrSelection) instead of painting; a
+  // stroke in progress ends when it begins, a drag when it ends.
+  void setSelectMode(bool on);
+  bool selectMode() const { return selectMode_; }
+  XrSelection& selection() { return selection_; }
+  const XrSelection& selection() const { return selection_; }
   bool grabbing() const { return grabbing_; }
   bool painting() const { return painting_; }
-  // The brush pointer in M_flat's frame while the aim pose is valid.
+  // The brush pointer in M_flat's frame while the aim pose is valid (none
+  // in select mode: no brush circle).
   std::optional<interaction::PointerRay> pointer() const { return pointer_; }
   interaction::UndoStack& undo() { return undo_; }
   const interaction::BrushIndex& index() const { return index_; }
@@ -62,7 +71,8 @@ class XrInteraction {
   std::size_t toolIndex_ = 0;
   glm::dmat4 T_local_flat_, initial_;
   glm::dmat4 T_grip_flat_{1.0};
-  bool grabbing_ = false, painting_ = false;
+  bool grabbing_ = false, painting_ = false, selectMode_ = false;
+  XrSelection selection_;
   std::optional<interaction::PointerRay> pointer_;
   interaction::ChangeSet stroke_;
   interaction::UndoStack undo_;

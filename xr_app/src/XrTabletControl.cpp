@@ -40,6 +40,7 @@ XrTabletControl::XrTabletControl(XrTabletTargets targets, const Volume& volume)
                        (t_.flatHi.x - t_.flatLo.x));
   s.vertexCount = t_.shell.mesh.flat.size();
   s.hasSession = bool(t_.save);
+  s.showSelectMode = true;
 }
 
 Result<void> XrTabletControl::frame(XrTablet& tablet, double frameMs, double dt) {
@@ -53,7 +54,11 @@ Result<void> XrTabletControl::frame(XrTablet& tablet, double frameMs, double dt)
   s.canRedo = t_.interaction.undo().canRedo();
   s.undoCount = t_.interaction.undo().undoCount();
   s.frameMs = frameMs;
+  s.gpuMs = t_.loop.lastGpuMs();
   s.renders = t_.renderer.rendersIssued();
+  s.selectMode = t_.interaction.selectMode();
+  s.selected = t_.interaction.selection().count();
+  const bool selectModeBefore = s.selectMode;
   const float widthBefore = s.panelWidth;
   const bool contextBefore = s.context;
 
@@ -95,6 +100,7 @@ Result<void> XrTabletControl::frame(XrTablet& tablet, double frameMs, double dt)
     t_.room.setMiniatureVisible(s.context);
     if (t_.verbose) std::fprintf(stderr, "xr: tablet miniature %s\n", s.context ? "on" : "off");
   }
+  applySelection(a, selectModeBefore);
   if (a.lengthsChanged) TV_TRY(applyLengths());
   if (a.undo || a.redo) TV_TRY(undo(a.redo));
   if (s.panelWidth != widthBefore) applyPanelWidth();
@@ -134,6 +140,47 @@ Result<void> XrTabletControl::undo(bool redo) {
   if (t_.markDirty) t_.markDirty();
   TV_TRY(t_.renderer.updateShellVertices(sh, 0, std::uint32_t(sh.front.size())));
   return t_.renderer.updateShellFaces(sh, 0, std::uint32_t(sh.mesh.faces.size()));
+}
+
+void XrTabletControl::applySelection(const PanelActions& a, bool selectModeBefore) {
+  PanelState& s = state_;
+  XrSelection& sel = t_.interaction.selection();
+  {
+    // The overlay the selection rewrites reaches the GPU in the frame
+    // loop's next upload (XrSelection::takeChanged).
+    std::lock_guard<std::mutex> lock(t_.shellMutex);
+    if (s.selectMode != selectModeBefore) {
+      t_.interaction.setSelectMode(s.selectMode);
+      if (t_.verbose)
+        std::fprintf(stderr, "xr: tablet select mode %s\n", s.selectMode ? "on" : "off");
+    }
+    if (a.expandSelection) {
+      sel.expand(s.expandMin, s.expandMax);
+      if (t_.verbose)
+        std::fprintf(stderr, "xr: tablet expand [%.2f, %.2f] mm: %zu vertices\n", s.expandMin,
+                     s.expandMax, sel.count());
+    }
+    if (a.clearSelection) {
+      sel.clear();
+      if (t_.verbose) std::fprintf(stderr, "xr: tablet selection cleared\n");
+    }
+  }
+  s.selected = sel.count();
+  std::optional<Box> crop;
+  if (s.cropBox && sel.count() > 0) crop = sel.box();
+  if (!cropSent_ || crop != crop_) {
+    const bool report = cropSent_ || crop;
+    cropSent_ = true;
+    crop_ = crop;
+    if (t_.setCrop) t_.setCrop(crop);
+    if (t_.verbose && report) {
+      if (crop)
+        std::fprintf(stderr, "xr: tablet crop box (%.2f, %.2f, %.2f) - (%.2f, %.2f, %.2f) mm\n",
+                     crop->lo.x, crop->lo.y, crop->lo.z, crop->hi.x, crop->hi.y, crop->hi.z);
+      else
+        std::fprintf(stderr, "xr: tablet crop box off\n");
+    }
+  }
 }
 
 void XrTabletControl::applyPanelWidth() {

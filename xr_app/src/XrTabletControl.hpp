@@ -2,14 +2,18 @@
 // view's settings (mode, transfer function, iso, step), the global front /
 // back lengths (one undoable change of every vertex), the tool, its sign,
 // strength and cone half-angle (degrees), undo / redo of strokes, save, the
-// panel's width in metres, and "context view", which shows or hides the
-// classical-view miniature. The XR app has no selection yet (the selection
-// buttons stay disabled), and the head is the camera (perspective, inside,
-// reset camera and crop box do nothing here).
+// panel's width in metres, "context view", which shows or hides the
+// classical-view miniature, and the selection: "select mode" (the trigger
+// drags a rectangle on the panel, XrSelection), expand by [d_min, d_max]
+// and clear; "crop box" crops the miniature to the selection's M_curv box
+// (through XrTabletTargets::setCrop). It shows the frame's wall time and the
+// last GPU time. The head is the camera (perspective, inside and reset
+// camera do nothing here).
 #pragma once
 
 #include <functional>
 #include <mutex>
+#include <optional>
 
 #include "Panel.hpp"
 #include "XrFrameLoop.hpp"
@@ -33,6 +37,10 @@ struct XrTabletTargets {
   std::function<Result<void>()> save;      // the save button (empty: no session)
   glm::dvec3 flatLo, flatHi;               // M_flat's box
   bool verbose = false;
+  // The miniature's crop box: the selection's M_curv box while "crop box" is
+  // on and a selection exists, else none. Called when that changes (and
+  // once at the first frame); may be empty.
+  std::function<void(std::optional<Box>)> setCrop;
 };
 
 class XrTabletControl {
@@ -46,6 +54,11 @@ class XrTabletControl {
   Result<void> applyLengths();
   Result<void> undo(bool redo);
   void applyPanelWidth();
+  void applySelection(const PanelActions& a, bool selectModeBefore);
+
+  // What setCrop was last given (the first frame always calls it).
+  bool cropSent_ = false;
+  std::optional<Box> crop_;
 
   XrTabletTargets t_;
   PanelState state_;
