@@ -152,6 +152,10 @@ TEST(XrSelection, DragSelectsTheFlatVerticesInsideTheRectangleOfTheHits) {
   }
   EXPECT_GT(total, 1000u);
   EXPECT_LT(borderline, 10);
+  std::printf(
+      "[ xr selection ] M_flat %.0f x %.0f mm, %zu vertices; %zu selected in 12 drags, "
+      "%d on a border\n",
+      sc.hi.x - sc.lo.x, sc.hi.y - sc.lo.y, sc.shell.vertexCount(), total, borderline);
 }
 
 // A press and release at (nearly) the same place clears; so does the

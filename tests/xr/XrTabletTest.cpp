@@ -1,22 +1,28 @@
 // The tablet on Monado's remote driver: the left controller holds it, the
-// right one aims at two of its widgets, placed from the panel's layout under
-// Dear ImGui's default style (ProggyClean 13 px, 7 px per character; window
-// padding 8, frame padding 4 x 3, item spacing 8 x 4, inner spacing 4):
+// right one aims at its widgets, placed from the panel's layout under Dear
+// ImGui's default style (ProggyClean 13 px, 7 px per character; window
+// padding 8, frame padding 4 x 3, item spacing 8 x 4: a widget row is 19 px
+// + 4, a text row 13 + 4, a separator 1 + 4):
 //   "context view" checkbox: the 3rd row, y 48..67 → (40, 57)
 //   "decrease" radio button: the 15th row, y 300..319, x 95..174 → (140, 309)
+//   "select mode" checkbox (XR only): the 21st row, y 414..433 → (40, 423)
+//   "expand" button: the 23rd row, y 460..479, x 8..58 → (30, 469)
 // (rows: View, mode, context view, perspective, reset camera, TF min, TF
-// max, iso, step, front, back, separator (5 px), Brush, tool, the radio
-// buttons). Each click is the trigger held 1 s with the ray on the tablet;
-// the app acknowledges with -v lines. Then SIGTERM: the saved session has
-// tool both −, no ray length changed (the trigger did not paint), and the
-// last frame has no miniature layer.
+// max, iso, step, front, back, separator, Brush, tool, the radio buttons,
+// strength, size, undo/redo/save, separator, "Selection: ...", select mode,
+// the expand range, expand/clear). Each click is the trigger held 1 s with
+// the ray on the tablet; the app acknowledges with -v lines, and each step
+// waits for them (a slow, loaded CPU only makes the test longer).
 #include <atomic>
+#include <functional>
 #include <mutex>
 
 #include "RemoteClient.hpp"
 #include "XrTablet.hpp"
 #include "XrTestUtil.hpp"
+#include "interaction/Selection.hpp"
 #include "interaction/Session.hpp"
+#include "scene/Phantoms.hpp"
 
 namespace thinvol::test {
 
@@ -44,106 +50,141 @@ RemotePose aimAt(double x, double y) {
   return r;
 }
 
-class XrTablet : public XrTestDir {};
-
-TEST_F(XrTablet, AimAndTriggerClickThePanelsWidgets) {
-  SKIP_WITHOUT_MONADO();
-  const fs::path session = dir / "session", cap = dir / "capture";
-  const fs::path outFile = dir / "out.txt", errFile = dir / "err.txt";
-  const std::string cmd = "exec " + xrEnvironment(Driver::Remote) + " " +
-                          commandLine({"-v", "xr", "--demo", "scroll", "--eye-size", "32x24",
-                                       "--session", session.string(), "--capture", cap.string()}) +
-                          " </dev/null >" + quote(outFile.string()) + " 2>" +
-                          quote(errFile.string());
-  const pid_t pid = spawnShell(cmd);
-  ASSERT_GE(pid, 0);
-  std::mutex stateMutex;
-  RemoteData state;
-  state.head.center.position = {0.0f, 1.6f, 0.0f};
-  state.left.pose.position = {float(kLeft.x), float(kLeft.y), float(kLeft.z)};
-  state.right.pose = aimAt(40, 57);
-  auto edit = [&](auto f) {
-    std::lock_guard<std::mutex> lock(stateMutex);
-    f(state.right);
-  };
-  std::atomic<bool> stop{false}, connected{false};
-  std::thread sender([&] {
-    RemoteClient c;
-    while (!stop && !c.connect()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    connected = !stop.load();
-    while (!stop) {
-      RemoteData d;
-      {
-        std::lock_guard<std::mutex> lock(stateMutex);
-        d = state;
+// One `thinvol -v xr --demo scroll` on the remote driver with a session and
+// a capture, the client sending `state` every 10 ms, and the script's steps.
+class TabletRun {
+ public:
+  explicit TabletRun(const fs::path& dir)
+      : session(dir / "session"),
+        cap(dir / "capture"),
+        outFile_(dir / "out.txt"),
+        errFile_(dir / "err.txt") {
+    const std::string cmd =
+        "exec " + xrEnvironment(Driver::Remote) + " " +
+        commandLine({"-v", "xr", "--demo", "scroll", "--eye-size", "32x24", "--session",
+                     session.string(), "--capture", cap.string()}) +
+        " </dev/null >" + quote(outFile_.string()) + " 2>" + quote(errFile_.string());
+    pid_ = spawnShell(cmd);
+    state_.head.center.position = {0.0f, 1.6f, 0.0f};
+    state_.left.pose.position = {float(kLeft.x), float(kLeft.y), float(kLeft.z)};
+    sender_ = std::thread([this] {
+      RemoteClient c;
+      while (!stop_ && !c.connect()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      connected = !stop_.load();
+      while (!stop_) {
+        RemoteData d;
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          d = state_;
+        }
+        if (!c.send(d)) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
       }
-      if (!c.send(d)) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-  });
-  int status = 0;
-  bool exited = false;
-  std::string failedStep;
-  auto waitFor = [&](const std::string& needle, double seconds) {
+    });
+  }
+  ~TabletRun() {
+    if (sender_.joinable()) finish();
+  }
+  bool spawned() const { return pid_ >= 0; }
+
+  void edit(const std::function<void(RemoteController&)>& f) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    f(state_.right);
+  }
+  void trigger(bool down) {
+    edit([down](RemoteController& r) {
+      r.trigger = down ? 1.0f : 0.0f;
+      r.triggerClick = r.triggerTouch = down;
+    });
+  }
+  static void sleepS(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+  std::string err() const { return slurpFile(errFile_); }
+
+  // The app's stderr holds `needle` (the first failed one is kept).
+  bool waitFor(const std::string& needle, double seconds) {
     const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                           std::chrono::duration<double>(seconds));
     while (Clock::now() < until) {
-      if (slurpFile(errFile).find(needle) != std::string::npos) return true;
-      if (::waitpid(pid, &status, WNOHANG) == pid) {
-        exited = true;
-        break;
-      }
+      if (err().find(needle) != std::string::npos) return true;
+      if (!exited_ && ::waitpid(pid_, &status_, WNOHANG) == pid_) exited_ = true;
+      if (exited_) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     if (failedStep.empty()) failedStep = needle;
     return false;
-  };
-  auto sleepS = [](double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); };
-  auto click = [&](const std::string& ack) {
+  }
+  bool started(double seconds) {
+    return waitFor("-> XR_SESSION_STATE_FOCUSED", seconds) &&
+           waitFor("xr: first frame rendered", seconds);
+  }
+  // Aims at the tablet pixel, hovers, clicks; waits for the app's `ack`.
+  bool click(double x, double y, const std::string& ack) {
+    edit([&](RemoteController& r) { r.pose = aimAt(x, y); });
     sleepS(1.0);  // hover first
-    edit([](RemoteController& r) {
-      r.trigger = 1.0f;
-      r.triggerClick = r.triggerTouch = true;
-    });
+    trigger(true);
     sleepS(1.0);
-    edit([](RemoteController& r) {
-      r.trigger = 0.0f;
-      r.triggerClick = r.triggerTouch = false;
-    });
+    trigger(false);
     return waitFor(ack, 30);
-  };
-  bool ok = waitFor("-> XR_SESSION_STATE_FOCUSED", 120) && waitFor("xr: first frame rendered", 120);
-  ok = ok && click("xr: tablet miniature off");
-  if (ok) {
-    edit([](RemoteController& r) { r.pose = aimAt(140, 309); });
-    ok = click("xr: tablet tool both -");
   }
-  sleepS(1.0);
-  if (!exited) {
-    ::kill(pid, SIGTERM);
-    const auto until = Clock::now() + std::chrono::seconds(60);
-    while (!exited && Clock::now() < until) {
-      exited = ::waitpid(pid, &status, WNOHANG) == pid;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  // SIGTERM (the session is saved), the sender stopped; the run's result.
+  XrRun finish() {
+    sleepS(1.0);
+    if (!exited_ && pid_ >= 0) {
+      ::kill(pid_, SIGTERM);
+      const auto until = Clock::now() + std::chrono::seconds(60);
+      while (!exited_ && Clock::now() < until) {
+        exited_ = ::waitpid(pid_, &status_, WNOHANG) == pid_;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
     }
+    if (!exited_ && pid_ >= 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, &status_, 0);
+      exited_ = true;
+    }
+    stop_ = true;
+    if (sender_.joinable()) sender_.join();
+    XrRun r;
+    r.code = WIFEXITED(status_) ? WEXITSTATUS(status_) : -1;
+    r.out = slurpFile(outFile_);
+    r.err = err();
+    return r;
   }
-  if (!exited) {
-    ::kill(pid, SIGKILL);
-    ::waitpid(pid, &status, 0);
-  }
-  stop = true;
-  sender.join();
-  XrRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurpFile(outFile);
-  r.err = slurpFile(errFile);
-  ASSERT_TRUE(connected) << r.err;
-  ASSERT_TRUE(ok) << "the app never said " << failedStep << ":\n" << r.err;
+
+  const fs::path session, cap;
+  std::atomic<bool> connected{false};
+  std::string failedStep;
+
+ private:
+  fs::path outFile_, errFile_;
+  pid_t pid_ = -1;
+  int status_ = 0;
+  bool exited_ = false;
+  std::mutex mutex_;
+  RemoteData state_;
+  std::atomic<bool> stop_{false};
+  std::thread sender_;
+};
+
+class XrTablet : public XrTestDir {};
+
+// "context view" off, then "decrease". The saved session has tool both −,
+// no ray length changed (the trigger did not paint), and the last frame has
+// no miniature layer.
+TEST_F(XrTablet, AimAndTriggerClickThePanelsWidgets) {
+  SKIP_WITHOUT_MONADO();
+  TabletRun run(dir);
+  ASSERT_TRUE(run.spawned());
+  bool ok = run.started(120) && run.click(40, 57, "xr: tablet miniature off");
+  ok = ok && run.click(140, 309, "xr: tablet tool both -");
+  const XrRun r = run.finish();
+  ASSERT_TRUE(run.connected) << r.err;
+  ASSERT_TRUE(ok) << "the app never said " << run.failedStep << ":\n" << r.err;
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   expectNoValidationMessages(r);
   EXPECT_EQ(r.err.find("xr: painting"), std::string::npos) << r.err;
 
-  const json v = readJson(cap / "views.json");
+  const json v = readJson(run.cap / "views.json");
   // Projection, floor, laser and tablet: the miniature is off.
   EXPECT_EQ(v.at("layers").get<int>(), 4);
   EXPECT_EQ(v.at("tool").at("tool").get<std::string>(), "both");
@@ -160,13 +201,118 @@ TEST_F(XrTablet, AimAndTriggerClickThePanelsWidgets) {
   EXPECT_NEAR(hit->x, 140.0, 1.0);
   EXPECT_NEAR(hit->y, 309.0, 1.0);
 
-  auto data = interaction::loadSession(session);
+  auto data = interaction::loadSession(run.session);
   ASSERT_TRUE(data.ok()) << data.error().message();
   EXPECT_EQ(data->settings.tool.sign, -1);
   for (std::size_t i = 0; i < data->front.size(); ++i) {
     ASSERT_EQ(data->front[i], data->settings.front) << i;
     ASSERT_EQ(data->back[i], data->settings.back) << i;
   }
+}
+
+// "select mode" on, a trigger drag on the panel from S to E (the hand
+// translated, aiming along -z), then "expand" ([0, 2] mm). The drag's
+// rectangle (views.json rect_flat) is where the rays from S and E meet the
+// panel; the drag selected exactly the M_flat vertices inside it; expand
+// grew that to interaction::expandSelection of it, whose M_curv box is the
+// reported one; nothing was painted.
+TEST_F(XrTablet, SelectModeDragSelectsTheRectangleOnThePanel) {
+  SKIP_WITHOUT_MONADO();
+  const glm::dvec3 S(-0.05, 1.58, -0.4), E(0.06, 1.625, -0.4);  // remote space
+  auto at = [](const glm::dvec3& p) {
+    return [p](RemoteController& r) {
+      r.pose = {};
+      r.pose.position = {float(p.x), float(p.y), float(p.z)};
+    };
+  };
+  TabletRun run(dir);
+  ASSERT_TRUE(run.spawned());
+  bool ok = run.started(120) && run.click(40, 423, "xr: tablet select mode on");
+  std::size_t dragged = 0;
+  if (ok) {
+    run.edit(at(S));
+    TabletRun::sleepS(1.0);
+    run.trigger(true);
+    ok = run.waitFor("xr: selecting", 30);
+    for (int k = 1; ok && k <= 25; ++k) {
+      run.edit(at(S + (E - S) * (k / 25.0)));
+      TabletRun::sleepS(0.02);
+    }
+    TabletRun::sleepS(1.0);
+    run.trigger(false);
+    ok = ok && run.waitFor(" vertices\n", 30);
+    const std::string err = run.err();
+    const auto p = err.find("xr: selection ");
+    if (p != std::string::npos) dragged = std::stoul(err.substr(p + 14));
+  }
+  ok = ok && run.click(30, 469, "xr: tablet expand");
+  const XrRun r = run.finish();
+  ASSERT_TRUE(run.connected) << r.err;
+  ASSERT_TRUE(ok) << "the app never said " << run.failedStep << ":\n" << r.err;
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  expectNoValidationMessages(r);
+  EXPECT_EQ(r.err.find("xr: painting"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("xr: tablet crop box ("), std::string::npos) << r.err;
+
+  const json v = readJson(run.cap / "views.json");
+  const json& s = v.at("selection");
+  EXPECT_TRUE(s.at("select_mode").get<bool>());
+  EXPECT_EQ(v.at("strokes").get<int>(), 0);
+  // The rectangle: the rays from S and E (LOCAL = remote − kLocalInRemote)
+  // along −z meet the panel's plane.
+  const glm::dmat4 T = matrixOf(v.at("panel").at("T_local_flat_column_major"));
+  auto hitFlat = [&](const glm::dvec3& remote) {
+    const glm::dvec3 o = remote - kLocalInRemote, d(0, 0, -1);
+    const glm::dvec3 p0(T[3]), n = glm::normalize(glm::dvec3(T[2]));
+    const glm::dvec3 hit = o + glm::dot(n, p0 - o) / glm::dot(n, d) * d;
+    return glm::dvec3(glm::inverse(T) * glm::dvec4(hit, 1.0));
+  };
+  const glm::dvec3 hs = hitFlat(S), he = hitFlat(E);
+  const json& rect = s.at("rect_flat");
+  ASSERT_TRUE(rect.is_array()) << s.dump();
+  EXPECT_NEAR(rect.at(0).get<double>(), hs.x, 0.05);
+  EXPECT_NEAR(rect.at(1).get<double>(), hs.y, 0.05);
+  EXPECT_NEAR(rect.at(2).get<double>(), he.x, 0.05);
+  EXPECT_NEAR(rect.at(3).get<double>(), he.y, 0.05);
+
+  auto phantom = makePhantom("scroll");
+  ASSERT_TRUE(phantom.ok());
+  Shell shell = Shell::build(phantom->mesh, 1.0, 1.0);
+  const glm::dvec2 lo = glm::min(glm::dvec2(rect.at(0).get<double>(), rect.at(1).get<double>()),
+                                 glm::dvec2(rect.at(2).get<double>(), rect.at(3).get<double>()));
+  const glm::dvec2 hi = glm::max(glm::dvec2(rect.at(0).get<double>(), rect.at(1).get<double>()),
+                                 glm::dvec2(rect.at(2).get<double>(), rect.at(3).get<double>()));
+  interaction::SelectionMask inside(shell.vertexCount(), 0);
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < shell.vertexCount(); ++i) {
+    const glm::dvec3& p = shell.mesh.flat[i];
+    inside[i] = p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y;
+    n += inside[i];
+  }
+  EXPECT_GT(n, 500u);
+  EXPECT_EQ(dragged, n) << r.err;
+  const auto expanded = interaction::expandSelection(shell, inside, 0.0, 2.0);
+  const std::size_t m = std::size_t(
+      std::count_if(expanded.begin(), expanded.end(), [](std::uint8_t x) { return x != 0; }));
+  EXPECT_GT(m, n);
+  EXPECT_EQ(s.at("count").get<std::size_t>(), m);
+  const auto box = interaction::selectionBox(shell, expanded);
+  ASSERT_TRUE(box.has_value());
+  EXPECT_LT(glm::length(vec3Of(s.at("box").at("lo")) - box->lo), 1e-9);
+  EXPECT_LT(glm::length(vec3Of(s.at("box").at("hi")) - box->hi), 1e-9);
+  // The miniature's crop box (the tablet's -v line, 2 decimals): the last
+  // one is the expanded selection's box.
+  const auto c = r.err.rfind("xr: tablet crop box (");
+  ASSERT_NE(c, std::string::npos);
+  glm::dvec3 clo, chi;
+  ASSERT_EQ(std::sscanf(r.err.c_str() + c, "xr: tablet crop box (%lf, %lf, %lf) - (%lf, %lf, %lf)",
+                        &clo.x, &clo.y, &clo.z, &chi.x, &chi.y, &chi.z),
+            6);
+  EXPECT_LT(glm::length(clo - box->lo), 0.01);
+  EXPECT_LT(glm::length(chi - box->hi), 0.01);
+  // The tablet shows the last GPU time: measured (timestamps) by the last frame.
+  EXPECT_GT(v.at("gpu_ms_last").get<double>(), 0.0);
+  std::printf("[ xr tablet ] the drag selected %zu vertices, expand [0, 2] mm made %zu\n", n, m);
 }
 
 }  // namespace

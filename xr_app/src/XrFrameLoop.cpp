@@ -329,6 +329,7 @@ Result<void> XrFrameLoop::writeCapture(const std::string& dir, const XrFrameStat
                 {"changes", stats.toolChanges}}},
               {"strokes", interaction_.strokes()},
               {"selection", selectionJson(interaction_)},
+              {"gpu_ms_last", lastGpuMs_},
               {"layers", lastLayerCount_},
               {"hands", hand}};
   const std::string text = doc.dump(2) + "\n";
