@@ -300,8 +300,14 @@ TEST_F(XrTablet, SelectModeDragSelectsTheRectangleOnThePanel) {
   ASSERT_TRUE(box.has_value());
   EXPECT_LT(glm::length(vec3Of(s.at("box").at("lo")) - box->lo), 1e-9);
   EXPECT_LT(glm::length(vec3Of(s.at("box").at("hi")) - box->hi), 1e-9);
-  // The miniature's crop box (the tablet's -v line, 2 decimals): the last
-  // one is the expanded selection's box.
+  // The miniature's crop box (the tablet's -v line, 2 decimals): set twice,
+  // when the drag was let go and after expand (not on every frame of the
+  // drag); the last one is the expanded selection's box.
+  int crops = 0;
+  for (auto p = r.err.find("xr: tablet crop box"); p != std::string::npos;
+       p = r.err.find("xr: tablet crop box", p + 1))
+    ++crops;
+  EXPECT_EQ(crops, 2) << r.err;
   const auto c = r.err.rfind("xr: tablet crop box (");
   ASSERT_NE(c, std::string::npos);
   glm::dvec3 clo, chi;

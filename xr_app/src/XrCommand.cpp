@@ -254,7 +254,8 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     const Camera miniCamera = miniatureCamera(scene.volume);
     std::size_t miniStrokes = SIZE_MAX;
     Result<void> miniError;
-    std::optional<Box> miniCrop;  // the tablet's crop box (the selection's M_curv box)
+    // The session's crop box, or the tablet's (the selection's M_curv box).
+    std::optional<Box> miniCrop = view->params.crop;
     auto renderMiniature = [&] {
       if (miniStrokes == inter->strokes() || !miniError) return;
       RenderParams miniParams = view->params;
@@ -286,7 +287,7 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
                             hi,
                             g.verbose};
     targets.setCrop = [&](std::optional<Box> crop) {
-      miniCrop = crop;
+      miniCrop = crop ? crop : view->params.crop;
       miniStrokes = SIZE_MAX;  // re-rendered at the next frame
     };
     if (autosave)

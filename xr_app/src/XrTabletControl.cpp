@@ -166,14 +166,15 @@ void XrTabletControl::applySelection(const PanelActions& a, bool selectModeBefor
     }
   }
   s.selected = sel.count();
+  // The miniature is re-rendered once the rectangle is let go, not on every
+  // frame of a drag.
+  if (sel.dragging()) return;
   std::optional<Box> crop;
   if (s.cropBox && sel.count() > 0) crop = sel.box();
-  if (!cropSent_ || crop != crop_) {
-    const bool report = cropSent_ || crop;
-    cropSent_ = true;
+  if (crop != crop_) {
     crop_ = crop;
     if (t_.setCrop) t_.setCrop(crop);
-    if (t_.verbose && report) {
+    if (t_.verbose) {
       if (crop)
         std::fprintf(stderr, "xr: tablet crop box (%.2f, %.2f, %.2f) - (%.2f, %.2f, %.2f) mm\n",
                      crop->lo.x, crop->lo.y, crop->lo.z, crop->hi.x, crop->hi.y, crop->hi.z);

@@ -38,8 +38,8 @@ struct XrTabletTargets {
   glm::dvec3 flatLo, flatHi;               // M_flat's box
   bool verbose = false;
   // The miniature's crop box: the selection's M_curv box while "crop box" is
-  // on and a selection exists, else none. Called when that changes (and
-  // once at the first frame); may be empty.
+  // on and a selection exists, else none (the miniature's own crop). Called
+  // when that changes (none at the start); may be empty.
   std::function<void(std::optional<Box>)> setCrop;
 };
 
@@ -56,9 +56,7 @@ class XrTabletControl {
   void applyPanelWidth();
   void applySelection(const PanelActions& a, bool selectModeBefore);
 
-  // What setCrop was last given (the first frame always calls it).
-  bool cropSent_ = false;
-  std::optional<Box> crop_;
+  std::optional<Box> crop_;  // what setCrop was last given
 
   XrTabletTargets t_;
   PanelState state_;
