@@ -254,9 +254,13 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     const Camera miniCamera = miniatureCamera(scene.volume);
     std::size_t miniStrokes = SIZE_MAX;
     Result<void> miniError;
+    // The session's crop box, or the tablet's (the selection's M_curv box).
+    std::optional<Box> miniCrop = view->params.crop;
     auto renderMiniature = [&] {
       if (miniStrokes == inter->strokes() || !miniError) return;
-      auto img = (*renderer)->renderClassical(miniCamera, view->params);
+      RenderParams miniParams = view->params;
+      miniParams.crop = miniCrop;
+      auto img = (*renderer)->renderClassical(miniCamera, miniParams);
       if (img)
         room->setMiniature(*quadUpload, *img);
       else
@@ -282,6 +286,10 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
                             lo,
                             hi,
                             g.verbose};
+    targets.setCrop = [&](std::optional<Box> crop) {
+      miniCrop = crop ? crop : view->params.crop;
+      miniStrokes = SIZE_MAX;  // re-rendered at the next frame
+    };
     if (autosave)
       targets.save = [&]() -> Result<void> {
         autosave->markDirty();
