@@ -71,6 +71,7 @@ Result<BenchReport> runBench(const BenchConfig& config) {
   TV_TRY(phase("sweeps", [&] { return runSweeps(ctx, out, report.sweepsCsv); }));
   TV_TRY(phase("thin_over_plain", [&] { return runPlainRatio(ctx, out); }));
   TV_TRY(phase("views", [&] { return runViewsRatios(ctx, out); }));
+  TV_TRY(phase("external", [&] { return runExternalRatios(ctx, out); }));
   TV_TRY(phase("ess_context", [&] { return runContextEss(ctx, out); }));
   TV_TRY(phase("stability", [&] { return runStability(ctx, out); }));
   TV_TRY(phase("scaling", [&] { return runScaling(ctx, out); }));
@@ -80,9 +81,9 @@ Result<BenchReport> runBench(const BenchConfig& config) {
   }));
   // The ratios this build cannot measure, each with the reason.
   const std::pair<const char*, const char*> missing[] = {
-      {"ess_speedup_context",
-       ctx.gpu ? "skipping changed the picture (ess_context_detail has the RMSE)"
-               : "no Vulkan device"},
+      {"ess_speedup_context", ctx.gpu
+                                  ? "skipping changed the picture (ess_context_detail has the RMSE)"
+                                  : "no Vulkan device"},
       {"preintegration_step_gain",
        ctx.gpu ? "no swept step of pre-integrated dvr reaches post-classification's error at "
                  "0.5 voxel on the scroll (preintegration.step_gain_per_scene)"
@@ -90,6 +91,8 @@ Result<BenchReport> runBench(const BenchConfig& config) {
       {"multiview_over_two_pass", "no Vulkan device"},
       {"unchanged_frame_renders", "no Vulkan device"},
       {"thin_over_plain", "no Vulkan device"},
+      {"external_over_offscreen", "no Vulkan device"},
+      {"two_view_over_two_frames", "no Vulkan device"},
   };
   for (const auto& [name, why] : missing)
     if (!out["ratios"].contains(name)) out["ratios_not_measured"][name] = why;

@@ -98,6 +98,7 @@ double renderIou(const ImageRGBA& image, const ImageGray8& truth);
 Result<void> runSweeps(BenchContext& ctx, nlohmann::json& out, std::string& csv);
 Result<void> runPlainRatio(BenchContext& ctx, nlohmann::json& out);
 Result<void> runViewsRatios(BenchContext& ctx, nlohmann::json& out);
+Result<void> runExternalRatios(BenchContext& ctx, nlohmann::json& out);
 Result<void> runContextEss(BenchContext& ctx, nlohmann::json& out);
 Result<void> runStability(BenchContext& ctx, nlohmann::json& out);
 Result<void> runScaling(BenchContext& ctx, nlohmann::json& out);

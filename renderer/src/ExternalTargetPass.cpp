@@ -133,28 +133,31 @@ void ExternalTargetPass::record(VkCommandBuffer cmd, const OffscreenTarget& sour
     boundSource_ = source.serial();
   }
 
-  // The source: from the passes' writes (or an earlier readback) to sampling.
-  VkImageMemoryBarrier in =
-      layerBarrier(source.image(), 0, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                   VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
-                   VK_ACCESS_SHADER_READ_BIT, std::uint32_t(source.layers()));
+  // One barrier before the passes and one after (each is a flush on
+  // lavapipe). Before: the source from the passes' writes (or an earlier
+  // readback) to sampling; the outputs from the caller's layout to colour
+  // attachment, the stage chaining with a window's acquire semaphore waited
+  // on at COLOR_ATTACHMENT_OUTPUT.
+  std::vector<VkImageMemoryBarrier> before, after;
+  before.push_back(layerBarrier(source.image(), 0, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                                VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                                VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
+                                std::uint32_t(source.layers())));
+  for (const ExternalImage& o : outputs) {
+    before.push_back(layerBarrier(o.image, o.layer, o.oldLayout,
+                                  VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, 0,
+                                  VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT));
+    after.push_back(layerBarrier(o.image, o.layer, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                                 o.finalLayout, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                                 VK_ACCESS_MEMORY_READ_BIT));
+  }
+  after.push_back(layerBarrier(source.image(), 0, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                               VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, 0, VK_ACCESS_TRANSFER_READ_BIT,
+                               std::uint32_t(source.layers())));
   vkCmdPipelineBarrier(
       cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
-      VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0, 0, nullptr, 0, nullptr, 1, &in);
-  // The outputs: from the caller's layout to colour attachment; the stage
-  // chains with a window's acquire semaphore waited on at COLOR_ATTACHMENT_OUTPUT.
-  std::vector<VkImageMemoryBarrier> toAttachment, toFinal;
-  for (const ExternalImage& o : outputs) {
-    toAttachment.push_back(layerBarrier(o.image, o.layer, o.oldLayout,
-                                        VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, 0,
-                                        VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT));
-    toFinal.push_back(layerBarrier(o.image, o.layer, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                                   o.finalLayout, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
-                                   VK_ACCESS_MEMORY_READ_BIT));
-  }
-  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
-                       VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, 0, 0, nullptr, 0, nullptr,
-                       std::uint32_t(toAttachment.size()), toAttachment.data());
+      VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, 0, 0,
+      nullptr, 0, nullptr, std::uint32_t(before.size()), before.data());
 
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const ExternalImage& o = outputs[i];
@@ -187,15 +190,13 @@ void ExternalTargetPass::record(VkCommandBuffer cmd, const OffscreenTarget& sour
     vkCmdEndRenderPass(cmd);
   }
 
-  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
-                       VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, nullptr, 0, nullptr,
-                       std::uint32_t(toFinal.size()), toFinal.data());
-  VkImageMemoryBarrier out =
-      layerBarrier(source.image(), 0, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
-                   VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, 0, VK_ACCESS_TRANSFER_READ_BIT,
-                   std::uint32_t(source.layers()));
-  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                       0, 0, nullptr, 0, nullptr, 1, &out);
+  // After: the outputs to the caller's final layout (whatever reads them
+  // next: a present, the runtime's compositor, a copy), the source back to
+  // TRANSFER_SRC for a readback or the next frame's passes.
+  vkCmdPipelineBarrier(
+      cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
+      VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, nullptr, 0, nullptr, std::uint32_t(after.size()),
+      after.data());
 }
 
 void ExternalTargetPass::releaseFrameObjects() {

@@ -1,6 +1,7 @@
 // `thinvol bench --tiny` as a user runs it: the JSON follows issue 6's
-// schema, the stress test finds no non-finite value, errors fall as the step
-// shrinks, and the run leaves no validation message.
+// schema (and the ratios added since: external images, two-view frames), the
+// stress test finds no non-finite value, errors fall as the step shrinks,
+// and the run leaves no validation message.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -70,6 +71,17 @@ TEST_F(BenchRun, TinyRunFollowsTheSchema) {
   for (const auto& row : d["thin_over_plain_detail"])
     EXPECT_LT(row["image_rmse"].get<double>(), 1.0) << row.dump();
   EXPECT_FALSE(d["scaling"].empty());
+
+  // Writing a frame into caller-owned images against the renderer's own
+  // target, two views in one frame against two frames, reused frames.
+  for (const char* key : {"external_over_offscreen", "two_view_over_two_frames"})
+    EXPECT_GT(d["ratios"][key].get<double>(), 0.0) << key;
+  const auto& ext = d["external_detail"];
+  for (const char* key :
+       {"external_frame_ms", "offscreen_frame_ms", "multiview_two_view_ms",
+        "two_one_view_frames_ms", "reused_same_images_ms", "reused_other_images_ms"})
+    EXPECT_GT(ext[key].get<double>(), 0.0) << key << " in " << ext.dump();
+  EXPECT_EQ(ext["views"], 2);
 
   // The brush evaluation (issue 4) over 10 k, 100 k and 1 M vertices.
   ASSERT_EQ(d["brush"].size(), 3u);
