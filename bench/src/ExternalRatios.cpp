@@ -7,8 +7,10 @@
 //   time of renderFrame (no readback), timed alternately;
 // - the two-view multiview frame ÷ two one-view frames (the eyes one after
 //   the other), both into the renderer's target only, timed alternately;
-// - a reused (unchanged) frame written again into the same external images
-//   and into other ones: what an idle window or a still head costs.
+// - a reused (unchanged) frame written again into external images, copied
+//   from the renderer's 8-bit copy of the views (ExternalImage::transferDst)
+//   against converted again by the pass: what an idle window or a still
+//   head costs.
 #include <chrono>
 #include <cstdio>
 
@@ -25,24 +27,24 @@ double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Medians of renderFrame's wall time over `repeats` unchanged frames (after
-// one that renders), alternating the outputs a and b so that each call
-// writes an image that does not hold the frame yet when a != b.
-Result<double> reusedFrameMs(gpu::Renderer& r, const gpu::Frame& f,
-                             std::span<const gpu::ExternalImage> a,
-                             std::span<const gpu::ExternalImage> b, int repeats) {
+// Medians of renderFrame's wall time over unchanged frames (after one that
+// renders), alternating outputs a and b: a, b, a, b, ...
+Result<std::pair<double, double>> reusedFrameMs(gpu::Renderer& r, const gpu::Frame& f,
+                                                std::span<const gpu::ExternalImage> a,
+                                                std::span<const gpu::ExternalImage> b,
+                                                int repeats) {
   r.invalidate();
   TV_TRY(r.renderFrame(f, a));
-  std::vector<double> ms;
-  for (int i = 0; i < repeats; ++i) {
+  std::vector<double> ms[2];
+  for (int i = 0; i < 2 * repeats; ++i) {
     auto t0 = std::chrono::steady_clock::now();
-    auto st = r.renderFrame(f, i % 2 ? a : b);
-    ms.push_back(msSince(t0));
+    auto st = r.renderFrame(f, i % 2 ? b : a);
+    ms[i % 2].push_back(msSince(t0));
     if (!st) return st.error();
     if (!st->reused)
       return Error{ErrorCode::Internal, "bench", "an unchanged frame was rendered again"};
   }
-  return median(ms);
+  return std::pair{median(ms[0]), median(ms[1])};
 }
 
 }  // namespace
@@ -93,14 +95,15 @@ Result<void> runExternalRatios(BenchContext& ctx, nlohmann::json& out) {
     if (!img) return img.error();
     images.push_back(std::move(*img));
   }
-  auto outputsOf = [&](int first) {
+  auto outputsOf = [&](int first, bool transferDst) {
     std::vector<gpu::ExternalImage> o;
     for (int k = 0; k < 2; ++k)
       o.push_back({images[std::size_t(first + k)].handle(), VK_FORMAT_R8G8B8A8_SRGB, w, h, 0,
-                   VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL});
+                   VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                   transferDst});
     return o;
   };
-  const std::vector<gpu::ExternalImage> setA = outputsOf(0), setB = outputsOf(2);
+  const std::vector<gpu::ExternalImage> setA = outputsOf(0, true), setB = outputsOf(2, false);
 
   // Wall time of renderFrame only: the GpuRender contract wants an image,
   // none is read back (that is not part of an XR or window frame).
@@ -135,11 +138,9 @@ Result<void> runExternalRatios(BenchContext& ctx, nlohmann::json& out) {
   const double viewsRatio = views->first.frameMs / views->second.frameMs;
   out["ratios"]["two_view_over_two_frames"] = viewsRatio;
 
-  const int reusedRepeats = std::max(4, 2 * ctx.sizes.repeats);
-  auto same = reusedFrameMs(r, stereo, setA, setA, reusedRepeats);
-  if (!same) return same.error();
-  auto other = reusedFrameMs(r, stereo, setA, setB, reusedRepeats);
-  if (!other) return other.error();
+  auto reused = reusedFrameMs(r, stereo, setA, setB, std::max(4, 2 * ctx.sizes.repeats));
+  if (!reused) return reused.error();
+  const auto [copiedMs, drawnMs] = *reused;
 
   out["external_detail"] = {{"width", w},
                             {"height", h},
@@ -155,14 +156,14 @@ Result<void> runExternalRatios(BenchContext& ctx, nlohmann::json& out) {
                             {"multiview_two_view_gpu_ms", views->first.gpuMs},
                             {"two_one_view_frames_gpu_ms", views->second.gpuMs},
                             {"two_view_over_two_frames", viewsRatio},
-                            {"reused_same_images_ms", *same},
-                            {"reused_other_images_ms", *other}};
+                            {"reused_copied_ms", copiedMs},
+                            {"reused_drawn_ms", drawnMs}};
   char line[240];
   std::snprintf(line, sizeof line,
                 "external_over_offscreen: %.2f ms into 2 SRGB images, %.2f ms offscreen, ratio "
-                "%.3f; two views %.2f ms, two frames %.2f ms; reused %.2f / %.2f ms",
+                "%.3f; two views %.2f ms, two frames %.2f ms; reused: copied %.2f, drawn %.2f ms",
                 ext->first.frameMs, ext->second.frameMs, ratio, views->first.frameMs,
-                views->second.frameMs, *same, *other);
+                views->second.frameMs, copiedMs, drawnMs);
   ctx.log(line);
   return {};
 }

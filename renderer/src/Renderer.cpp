@@ -276,7 +276,7 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
           if (queries_)
             vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_.get(), 1);
         }
-        external_->record(cmd, *target_, outputs);
+        external_->record(cmd, *target_, outputs, stats.reused);
       });
   external_->releaseFrameObjects();
   TV_TRY(recorded);

@@ -77,9 +77,8 @@ TEST_F(BenchRun, TinyRunFollowsTheSchema) {
   for (const char* key : {"external_over_offscreen", "two_view_over_two_frames"})
     EXPECT_GT(d["ratios"][key].get<double>(), 0.0) << key;
   const auto& ext = d["external_detail"];
-  for (const char* key :
-       {"external_frame_ms", "offscreen_frame_ms", "multiview_two_view_ms",
-        "two_one_view_frames_ms", "reused_same_images_ms", "reused_other_images_ms"})
+  for (const char* key : {"external_frame_ms", "offscreen_frame_ms", "multiview_two_view_ms",
+                          "two_one_view_frames_ms", "reused_copied_ms", "reused_drawn_ms"})
     EXPECT_GT(ext[key].get<double>(), 0.0) << key << " in " << ext.dump();
   EXPECT_EQ(ext["views"], 2);
 

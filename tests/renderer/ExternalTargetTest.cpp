@@ -33,7 +33,8 @@ CallerImage makeImage(const Device& device, MemoryAllocator& alloc, VkFormat for
                       int layers) {
   VkImageCreateInfo info =
       imageInfo(VK_IMAGE_TYPE_2D, format, {std::uint32_t(w), std::uint32_t(h), 1},
-                VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+                VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+                    VK_IMAGE_USAGE_TRANSFER_DST_BIT);  // dst: ExternalImage::transferDst
   info.arrayLayers = std::uint32_t(layers);
   CallerImage c{
       GpuImage::create(device, alloc, info,
@@ -177,6 +178,59 @@ TEST_F(ExternalTargetTest, StereoArrayImageAndReusedFrame) {
       EXPECT_LE(d.rmse, 1.0) << "eye " << eye;
       EXPECT_LE(d.maxAbs, 1) << "eye " << eye;
     }
+  }
+}
+
+// Reused frames into images with transferDst are copies of the renderer's
+// own 8-bit copy of each view (drawn by the first reused frame): the same
+// bytes as the conversion pass, and of the frame last rendered, also after
+// a new frame replaced the one the copy was made from.
+TEST_F(ExternalTargetTest, ReusedFramesCopiedHoldTheLastRender) {
+  MemoryAllocator alloc(renderer_->device());
+  Camera persp;
+  persp.width = 64;
+  persp.height = 48;
+  persp.target = camera_.target;
+  persp.eye = camera_.target + glm::dvec3(0.0, -10.0, 120.0);
+  const Frame first{FrameKind::Thin, {persp.shifted(-3.0), persp.shifted(3.0)}, params_};
+  Frame second = first;
+  second.params.mode = RenderMode::Mip;
+  for (VkFormat format : {VK_FORMAT_B8G8R8A8_SRGB, VK_FORMAT_R8G8B8A8_UNORM}) {
+    CallerImage img[3] = {makeImage(renderer_->device(), alloc, format, 64, 48, 2),
+                          makeImage(renderer_->device(), alloc, format, 64, 48, 2),
+                          makeImage(renderer_->device(), alloc, format, 64, 48, 2)};
+    std::vector<ExternalImage> out[3];
+    for (int k = 0; k < 3; ++k)
+      for (std::uint32_t eye = 0; eye < 2; ++eye) {
+        out[k].push_back(output(img[k], eye));
+        out[k].back().transferDst = true;
+      }
+    auto expectFrame = [&](const CallerImage& c, const char* what) {
+      readBack(renderer_->device(), c);
+      for (int eye = 0; eye < 2; ++eye) {
+        const ByteDiff d = compareBytes(c, eye, renderer_->readView(eye).value());
+        EXPECT_LE(d.maxAbs, 1) << what << ", eye " << eye << ", format " << int(format);
+      }
+    };
+    renderer_->invalidate();
+    auto st = renderer_->renderFrame(first, out[0]);  // rendered: the pass into img[0]
+    ASSERT_TRUE(st.ok() && !st->reused);
+    st = renderer_->renderFrame(first, out[1]);  // our copy drawn, then copied
+    ASSERT_TRUE(st.ok() && st->reused);
+    st = renderer_->renderFrame(first, out[2]);  // copied only
+    ASSERT_TRUE(st.ok() && st->reused);
+    for (int k = 0; k < 3; ++k) expectFrame(img[k], "first frame");
+
+    // A new frame: the next reused one must not copy the first frame's image.
+    st = renderer_->renderFrame(second, out[0]);
+    ASSERT_TRUE(st.ok() && !st->reused);
+    st = renderer_->renderFrame(second, out[1]);
+    ASSERT_TRUE(st.ok() && st->reused);
+    expectFrame(img[0], "second frame");
+    expectFrame(img[1], "second frame, reused");
+    // The two frames differ, so that a stale copy would have been seen.
+    readBack(renderer_->device(), img[2]);
+    EXPECT_GT(compareBytes(img[2], 0, renderer_->readView(0).value()).maxAbs, 16);
   }
 }
 

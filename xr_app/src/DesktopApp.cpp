@@ -164,7 +164,8 @@ Result<bool> DesktopApp::renderView(DesktopSwapchain::Frame& f) {
                                viewHeight_,
                                0,
                                VK_IMAGE_LAYOUT_UNDEFINED,
-                               VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+                               VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                               true};  // TRANSFER_DST usage: idle frames are a copy
   gpu::FrameSync sync;
   sync.waitSemaphores = {swapchain_->acquired()};
   sync.waitStages = {VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT};

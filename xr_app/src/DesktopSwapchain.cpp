@@ -120,8 +120,10 @@ void DesktopSwapchain::recreate(std::uint32_t width, std::uint32_t height) {
   destroyImages();
   VkSurfaceCapabilitiesKHR caps;
   CHECK_VK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(device_.physical(), surface_, &caps));
-  VkImageUsageFlags usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT |
-                            VK_IMAGE_USAGE_TRANSFER_SRC_BIT;  // src: --screenshot reads it back
+  // src: --screenshot reads it back; dst: the renderer copies an unchanged
+  // frame in (ExternalImage::transferDst).
+  VkImageUsageFlags usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+                            VK_IMAGE_USAGE_TRANSFER_DST_BIT;
   CHECK((caps.supportedUsageFlags & usage) == usage);
   if (caps.currentExtent.width != UINT32_MAX) {
     extent_ = caps.currentExtent;

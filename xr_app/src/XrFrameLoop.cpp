@@ -200,7 +200,7 @@ Result<void> XrFrameLoop::renderFrame(const XrFrameState& fs, const XrInputState
       targets.push_back(swapchains_.acquire(e));
       outputs.push_back({targets.back(), swapchains_.format(), swapchains_.width(),
                          swapchains_.height(), 0, VK_IMAGE_LAYOUT_UNDEFINED,
-                         VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL});
+                         VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, true});  // TRANSFER_DST usage
     }
     auto rendered = renderer_.renderFrame(frame, outputs);
     std::vector<ImageRGBA> captured;

@@ -5,8 +5,8 @@
 // image with one small full-screen pass: composited over black (opaque,
 // alpha 1; our colours are premultiplied) and, for an _SRGB format,
 // pre-decoded so that the hardware's sRGB encode stores byte = round(255 v)
-// (v: our display value, the byte a PNG of the same frame holds; ±1 at
-// rounding ties). UNORM formats store round(255 v) directly.
+// (v: our display value, the byte a PNG of the same frame holds). UNORM
+// formats store round(255 v) directly.
 #pragma once
 
 #include <cstdint>
@@ -28,6 +28,12 @@ struct ExternalImage {
   // one it is left in (XR: COLOR_ATTACHMENT_OPTIMAL; a window: PRESENT_SRC_KHR).
   VkImageLayout oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
   VkImageLayout finalLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+  // The image was created with TRANSFER_DST usage too: a reused (unchanged)
+  // frame is then copied in from the renderer's own 8-bit copy of the view
+  // (made by the first reused frame) instead of converted again; on
+  // lavapipe the copy costs a twentieth of the conversion pass. Without
+  // it every frame runs the pass.
+  bool transferDst = false;
 };
 
 // Synchronisation with the caller's other GPU work, for the frame's one
