@@ -132,20 +132,21 @@ void ExternalTargetPass::bindSource(const OffscreenTarget& source) {
   boundSource_ = source.serial();
 }
 
-ExternalTargetPass::ViewCopy& ExternalTargetPass::viewCopy(std::size_t view,
+ExternalTargetPass::ViewCopy* ExternalTargetPass::viewCopy(std::size_t view,
                                                            const ExternalImage& like) {
   if (copies_.size() <= view) copies_.resize(view + 1);
   ViewCopy& c = copies_[view];
   if (c.image.handle() != VK_NULL_HANDLE && c.format == like.format && c.width == like.width &&
       c.height == like.height)
-    return c;
+    return &c;
   c = ViewCopy{};
   VkImageCreateInfo info = imageInfo(
       VK_IMAGE_TYPE_2D, like.format, {std::uint32_t(like.width), std::uint32_t(like.height), 1},
       VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
-  c.image = GpuImage::create(device_, allocator_, info, VK_IMAGE_VIEW_TYPE_2D,
-                             "external view copy " + std::to_string(view))
-                .value();
+  auto image = GpuImage::create(device_, allocator_, info, VK_IMAGE_VIEW_TYPE_2D,
+                                "external view copy " + std::to_string(view));
+  if (!image) return nullptr;  // out of memory: the output is drawn instead
+  c.image = std::move(*image);
   VkImageView v = c.image.view();
   c.framebuffer =
       framebuffer(device_, formatPipeline(like.format).renderPass.get(), {&v, 1}, like.width,
@@ -153,7 +154,7 @@ ExternalTargetPass::ViewCopy& ExternalTargetPass::viewCopy(std::size_t view,
   c.format = like.format;
   c.width = like.width;
   c.height = like.height;
-  return c;
+  return &c;
 }
 
 void ExternalTargetPass::record(VkCommandBuffer cmd, const OffscreenTarget& source,
@@ -183,8 +184,9 @@ void ExternalTargetPass::record(VkCommandBuffer cmd, const OffscreenTarget& sour
   std::vector<VkImageMemoryBarrier> before, toCopy, after;
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const ExternalImage& o = outputs[i];
-    if (reused && o.transferDst) {
-      ViewCopy& c = viewCopy(i, o);
+    ViewCopy* copy = reused && o.transferDst ? viewCopy(i, o) : nullptr;
+    if (copy) {
+      ViewCopy& c = *copy;
       if (!c.current) {
         draws.push_back({i, c.framebuffer.get(), o.format, o.width, o.height});
         before.push_back(layerBarrier(c.image.handle(), 0, VK_IMAGE_LAYOUT_UNDEFINED,

@@ -66,7 +66,9 @@ class ExternalTargetPass {
 
   const FormatPipeline& formatPipeline(VkFormat format);
   void bindSource(const OffscreenTarget& source);
-  ViewCopy& viewCopy(std::size_t view, const ExternalImage& like);
+  // The copy of view `view` in like's format and size (made on first use);
+  // null when it cannot be allocated.
+  ViewCopy* viewCopy(std::size_t view, const ExternalImage& like);
 };
 
 }  // namespace thinvol::gpu
