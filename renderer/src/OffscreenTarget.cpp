@@ -8,7 +8,7 @@
 namespace thinvol::gpu {
 
 Result<OffscreenTarget> OffscreenTarget::create(const Device& device, MemoryAllocator& allocator,
-                                                int width, int height, int layers) {
+                                                int width, int height, int layers, bool readback) {
   CHECK(width > 0 && height > 0 && layers >= 1 && layers <= kMaxLayers);
   const auto& limits = device.properties().limits;
   if (std::uint32_t(width) > limits.maxFramebufferWidth ||
@@ -45,6 +45,7 @@ Result<OffscreenTarget> OffscreenTarget::create(const Device& device, MemoryAllo
     device.setName(raw, VK_OBJECT_TYPE_IMAGE_VIEW, "offscreen colour layer " + std::to_string(l));
   }
 
+  if (!readback) return t;
   auto rb =
       Buffer::create(device, allocator, VkDeviceSize(width) * height * layers * sizeof(glm::vec4),
                      VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUsage::Readback, "offscreen readback");
@@ -54,6 +55,7 @@ Result<OffscreenTarget> OffscreenTarget::create(const Device& device, MemoryAllo
 }
 
 void OffscreenTarget::recordReadback(VkCommandBuffer cmd) const {
+  CHECK(readback_.handle() != VK_NULL_HANDLE);
   // Layer after layer, tightly packed.
   VkBufferImageCopy region{};
   region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, std::uint32_t(layers_)};

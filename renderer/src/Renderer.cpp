@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "ClassicalUniforms.hpp"
+#include "CompositePass.hpp"
 #include "ExternalTargetPass.hpp"
 #include "FrameSubmitter.hpp"
 #include "PassSetup.hpp"
@@ -26,6 +27,7 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const RendererOptions& option
   r->classical_ = std::make_unique<ClassicalPass>(*r->device_, *r->allocator_);
   r->classical_->setHardwareTrilinear(options.hardwareTrilinear);
   r->external_ = std::make_unique<ExternalTargetPass>(*r->device_);
+  r->composite_ = std::make_unique<CompositePass>(*r->device_, *r->allocator_);
   r->submitter_ = std::make_unique<FrameSubmitter>(*r->device_);
   r->queries_ = timestampQueries(*r->device_, "frame");
   r->volumeLimits_ = options.volumeLimits;
@@ -36,6 +38,9 @@ Renderer::~Renderer() {
   if (device_) vkDeviceWaitIdle(device_->handle());
   submitter_.reset();
   external_.reset();
+  composite_.reset();
+  miniLayer_.reset();
+  thinLayer_.reset();
   target_.reset();
   shell_.reset();
   volume_.reset();
@@ -128,6 +133,8 @@ Result<void> Renderer::ensureTarget(const Frame& frame) {
       target_->layers() == layers)
     return {};
   target_.reset();
+  thinLayer_.reset();
+  miniLayer_.reset();
   lastFrame_.reset();
   haveImage_ = false;
   auto t = OffscreenTarget::create(*device_, *allocator_, c.width, c.height, layers);
@@ -236,11 +243,19 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
     if (o.width != c0.width || o.height != c0.height || o.image == VK_NULL_HANDLE)
       return badInput("frame", "an external image must have the views' size");
   }
+  if (frame.miniature) {
+    if (frame.kind != FrameKind::Thin) return badInput("frame", "a miniature needs a thin frame");
+    if (!isSimilarity(frame.miniature->worldFromVolume))
+      return badInput("frame",
+                      "the miniature's worldFromVolume is not a similarity (rotation, "
+                      "translation, uniform scale)");
+  }
   if (frame.kind == FrameKind::Thin)
     CHECK_MSG(volume_ && shell_, "setVolume and setShell before a thin frame");
   else
     CHECK_MSG(volume_.has_value(), "setVolume before a classical frame");
   TV_TRY(ensureTarget(frame));
+  if (frame.miniature) TV_TRY(ensureMiniatureLayers(frame));
 
   FrameStats stats;
   stats.reused = lastFrame_ && *lastFrame_ == frame && lastVolumeGeneration_ == volumeGeneration_ &&
@@ -257,6 +272,7 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
       setThinUniforms(frame);
     else
       setClassicalUniforms(frame);
+    if (frame.miniature) setMiniatureUniforms(frame);
   }
 
   const bool multiview = frame.multiview && frame.views.size() > 1;
@@ -269,10 +285,7 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
             vkCmdResetQueryPool(cmd, queries_.get(), 0, 2);
             vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_.get(), 0);
           }
-          if (frame.kind == FrameKind::Thin)
-            thin_->record(cmd, *target_, *shell_, multiview);
-          else
-            recorded = classical_->record(cmd, *target_, shell_ ? &*shell_ : nullptr, multiview);
+          recorded = recordPasses(cmd, frame, multiview);
           if (queries_)
             vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_.get(), 1);
         }
@@ -291,6 +304,20 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
     lastShellGeneration_ = shellGeneration_;
   }
   return stats;
+}
+
+Result<void> Renderer::recordPasses(VkCommandBuffer cmd, const Frame& frame, bool multiview) {
+  if (frame.kind == FrameKind::Classical)
+    return classical_->record(cmd, *target_, shell_ ? &*shell_ : nullptr, multiview);
+  if (!frame.miniature) {
+    thin_->record(cmd, *target_, *shell_, multiview);
+    return {};
+  }
+  // The thin view and the miniature into their layers, then both into the target.
+  thin_->record(cmd, *thinLayer_, *shell_, multiview);
+  TV_TRY(classical_->record(cmd, *miniLayer_, &*shell_, multiview));
+  composite_->record(cmd, *target_, *thinLayer_, *miniLayer_, multiview);
+  return {};
 }
 
 Result<ImageRGBA> Renderer::readView(int view) {

@@ -75,6 +75,20 @@ glm::dvec3 Camera::trueUp() const {
   return glm::cross(right(), forward());
 }
 
+Camera Camera::transformed(const glm::dmat4& T_to_from) const {
+  const glm::dmat3 linear(T_to_from);
+  const double scale = glm::length(linear[0]);
+  CHECK_MSG(scale > 0.0 && glm::determinant(linear) > 0.0,
+            "Camera::transformed needs a similarity without reflection");
+  Camera c = *this;
+  c.eye = glm::dvec3(T_to_from * glm::dvec4(eye, 1.0));
+  c.target = glm::dvec3(T_to_from * glm::dvec4(target, 1.0));
+  c.up = linear * up / scale;
+  c.orthoWidth = orthoWidth * scale;
+  c.orthoHeight = orthoHeight * scale;
+  return c;
+}
+
 FrustumTangents Camera::frustum() const {
   if (fov)
     return {std::tan(fov->angleLeft), std::tan(fov->angleRight), std::tan(fov->angleDown),

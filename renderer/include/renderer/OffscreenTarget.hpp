@@ -19,8 +19,10 @@ class OffscreenTarget {
   static constexpr int kMaxLayers = 2;
 
   OffscreenTarget() = default;
+  // readback false: no host buffer (an intermediate layer that is only
+  // sampled; recordReadback and read must not be called).
   static Result<OffscreenTarget> create(const Device& device, MemoryAllocator& allocator, int width,
-                                        int height, int layers = 1);
+                                        int height, int layers = 1, bool readback = true);
   OffscreenTarget(OffscreenTarget&&) noexcept = default;
   OffscreenTarget& operator=(OffscreenTarget&&) noexcept = default;
   OffscreenTarget(const OffscreenTarget&) = delete;

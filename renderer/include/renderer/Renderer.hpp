@@ -17,6 +17,13 @@
 //                            {img, VK_FORMAT_R8G8B8A8_SRGB, w, h, 1}};  // swapchain image
 //   r->renderFrame(f, eyes);                       // + a FrameSync for a window's semaphores
 //
+// A thin frame may carry a world-in-miniature (Frame::miniature): the
+// classical view of the volume, placed in the frame's world by a
+// similarity, drawn depth-correctly with the panel (a composite pass orders
+// the panel, the volume box, a pedestal and the box's outline per pixel):
+//
+//   f.miniature = Miniature{T_world_volume, classicalParams, pedestalBox};
+//
 // A frame whose inputs (views, params, multiview, the volume and shell as
 // last set or updated) equal the last one's is not rendered again
 // (FrameStats::reused; rendersIssued() does not move); its image is reused,
@@ -59,10 +66,43 @@ struct GpuRenderStats {
                         // render's); negative if unsupported
 };
 
+class CompositePass;
 class ExternalTargetPass;
 class FrameSubmitter;
 
 enum class FrameKind { Thin, Classical };
+
+// A world-in-miniature of a thin frame: the classical view of the volume
+// (with M_curv, its overlay and the crop box as the params say) placed in
+// the frame's world, on an optional pedestal, with the box's edges drawn.
+// Per pixel the panel (M_flat's plane z = 0, where the thin view drew
+// something), the (cropped) volume box's entry, the pedestal and the
+// outline are ordered by distance along the pixel's ray and composited
+// front to back: exact for disjoint convex pieces (the panel's slab, the
+// box, the pedestal), approximate where the panel is pushed into the box.
+struct Miniature {
+  // Volume physical coordinates (mm) -> the frame's world (the views' frame:
+  // M_flat's, mm, for a thin frame). A similarity: rotation, translation,
+  // uniform scale (BadInput otherwise).
+  glm::dmat4 worldFromVolume{1.0};
+  RenderParams params;  // the classical view's (mode, TF, crop, drawSurface, wireframe)
+  std::optional<Box> pedestal =
+      std::nullopt;     // an opaque box in volume coordinates, drawn lit grey
+  bool outline = true;  // the edges of the (crop) box, thin lines
+  bool operator==(const Miniature&) const = default;
+};
+
+// Is T a similarity without reflection (orthogonal columns of one length
+// > 0, positive determinant, last row 0 0 0 1; relative tolerance 1e-6)?
+bool isSimilarity(const glm::dmat4& T);
+
+// The pedestal's colour (opaque) on a face of unit outward normal n (volume
+// coordinates): Lambert, a fixed light, grey * (ambient + (1 - ambient) *
+// max(0, n . light)).
+glm::dvec3 pedestalColor(const glm::dvec3& normal);
+// The outline's colour (premultiplied, opaque): pixels whose centre's ray
+// enters the (crop) box within 0.75 px of an edge of the face it enters.
+inline const glm::vec4 kMiniatureOutlineColor{0.35f, 0.75f, 1.0f, 1.0f};
 
 struct Frame {
   FrameKind kind = FrameKind::Thin;
@@ -74,6 +114,8 @@ struct Frame {
   // Two views: both in one render pass with VK_KHR_multiview (true), or one
   // render pass per view (false; the comparison path).
   bool multiview = true;
+  // Thin frames only (BadInput for a classical frame).
+  std::optional<Miniature> miniature = std::nullopt;
   bool operator==(const Frame&) const = default;
 };
 
@@ -153,6 +195,11 @@ class Renderer {
   std::optional<ShellGeometry> shell_;
   std::optional<OffscreenTarget> target_;
   std::unique_ptr<ExternalTargetPass> external_;
+  // A thin frame with a miniature: the thin view and the miniature are
+  // rendered into these (per size, made on first use), the composite pass
+  // writes target_ from them.
+  std::unique_ptr<CompositePass> composite_;
+  std::optional<OffscreenTarget> thinLayer_, miniLayer_;
   std::unique_ptr<FrameSubmitter> submitter_;
   DeviceHandle<VkQueryPool> queries_;
   VolumeTextureLimits volumeLimits_;
@@ -167,8 +214,13 @@ class Renderer {
   bool readbackCurrent_ = false;  // the host buffer holds the target's current image
 
   Result<void> ensureTarget(const Frame& frame);
+  Result<void> ensureMiniatureLayers(const Frame& frame);
   void setThinUniforms(const Frame& frame);
   void setClassicalUniforms(const Frame& frame);
+  // The miniature's classical uniforms (views in volume coordinates) and the
+  // composite's.
+  void setMiniatureUniforms(const Frame& frame);
+  Result<void> recordPasses(VkCommandBuffer cmd, const Frame& frame, bool multiview);
   double readTimestamps() const;
 
   // The volume's physical space, kept from setVolume.

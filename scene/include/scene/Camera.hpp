@@ -65,6 +65,14 @@ struct Camera {
   // (parallel view axes): a stereo eye, offset = ∓ipd/2 for left/right.
   Camera shifted(double offset) const;
 
+  // The same camera seen in another frame: T_to_from is a similarity
+  // (rotation, translation, uniform scale s > 0; no reflection) from this
+  // camera's frame to the other. Eye and target are mapped, up rotated,
+  // the orthographic extents scaled by s; angles and size are kept, so
+  // every pixel ray maps onto the new camera's pixel ray (the world-in-
+  // miniature renders the volume at the panel's eyes this way).
+  Camera transformed(const glm::dmat4& T_to_from) const;
+
   // An OpenXR view: a pose (position, orientation; the view looks along -z
   // of the orientation, +y up) and its per-eye XrFovf, in the units of the
   // scene (the caller converts the stage's metres into the volume's frame).

@@ -1,0 +1,236 @@
+#include "CompositePass.hpp"
+
+#include <cstring>
+
+#include "PassSetup.hpp"
+#include "ViewUniforms.hpp"
+#include "renderer/VulkanCheck.hpp"
+// SPIR-V compiled at build time from shaders/composite.{vert,frag}.
+#include "composite.frag.h"
+#include "composite.vert.h"
+
+namespace thinvol::gpu {
+
+namespace {
+
+// viewMask 0: one view per render pass; 0b11: multiview over two layers.
+DeviceHandle<VkRenderPass> compositeRenderPass(const Device& device, std::uint32_t viewMask) {
+  VkAttachmentDescription color{};
+  color.format = OffscreenTarget::kFormat;
+  color.samples = VK_SAMPLE_COUNT_1_BIT;
+  color.loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;  // every pixel is written
+  color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  color.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+  color.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  color.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  color.finalLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;  // as the other passes leave it
+  VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+  VkSubpassDescription subpass{};
+  subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+  subpass.colorAttachmentCount = 1;
+  subpass.pColorAttachments = &ref;
+  std::array<VkSubpassDependency, 2> deps{};
+  // A previous frame's readback or copy into external images before this write...
+  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
+  deps[0].dstSubpass = 0;
+  deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
+  deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  deps[0].srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  // ...and this write before the readback copy.
+  deps[1].srcSubpass = 0;
+  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
+  deps[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  deps[1].dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
+  deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  deps[1].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  VkRenderPassCreateInfo info{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+  info.attachmentCount = 1;
+  info.pAttachments = &color;
+  info.subpassCount = 1;
+  info.pSubpasses = &subpass;
+  info.dependencyCount = std::uint32_t(deps.size());
+  info.pDependencies = deps.data();
+  MultiviewInfo multiview;
+  multiview.apply(info, viewMask, 1);
+  VkRenderPass rp = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateRenderPass(device.handle(), &info, nullptr, &rp));
+  device.setName(rp, VK_OBJECT_TYPE_RENDER_PASS,
+                 viewMask ? "composite render pass (multiview)" : "composite render pass");
+  return DeviceHandle<VkRenderPass>(device.handle(), rp, vkDestroyRenderPass);
+}
+
+// A layer image, from the thin or classical pass's writes (they leave it in
+// TRANSFER_SRC_OPTIMAL) to sampling; the next frame's passes start from
+// UNDEFINED.
+VkImageMemoryBarrier toSampled(const OffscreenTarget& layer) {
+  VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+  b.srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  b.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
+  b.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+  b.newLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.image = layer.image();
+  b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, std::uint32_t(layer.layers())};
+  return b;
+}
+
+}  // namespace
+
+CompositePass::CompositePass(const Device& device, MemoryAllocator& allocator) : device_(device) {
+  renderPasses_[0] = compositeRenderPass(device, 0);
+  renderPasses_[1] = compositeRenderPass(device, 0b11);
+  // Set 0: the thin layer, the miniature layer, the uniforms, the views (views.glsl).
+  std::array<VkDescriptorSetLayoutBinding, 4> bindings{};
+  bindings[0] = {0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
+                 nullptr};
+  bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
+                 nullptr};
+  bindings[2] = {2, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  bindings[3] = {4, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, kViewSelectStages, nullptr};
+  DescriptorSetup descriptors = singleDescriptorSet(device, bindings, "composite pass");
+  setLayout_ = std::move(descriptors.setLayout);
+  pipelineLayout_ = std::move(descriptors.pipelineLayout);
+  pool_ = std::move(descriptors.pool);
+  set_ = descriptors.set;
+  vert_ = shaderModule(device, composite_vert_spv, sizeof(composite_vert_spv), "composite.vert");
+  frag_ = shaderModule(device, composite_frag_spv, sizeof(composite_frag_spv), "composite.frag");
+  // texelFetch only; the sampler is required by the descriptor type.
+  VkSamplerCreateInfo si{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+  si.magFilter = si.minFilter = VK_FILTER_NEAREST;
+  si.addressModeU = si.addressModeV = si.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  VkSampler sampler = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateSampler(device.handle(), &si, nullptr, &sampler));
+  sampler_ = DeviceHandle<VkSampler>(device.handle(), sampler, vkDestroySampler);
+  device.setName(sampler, VK_OBJECT_TYPE_SAMPLER, "composite sampler");
+
+  uniforms_ =
+      Buffer::create(device, allocator, sizeof(CompositeUniforms),
+                     VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUsage::Upload, "composite uniforms")
+          .value();
+  views_ =
+      Buffer::create(device, allocator, sizeof(ViewsUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                     MemoryUsage::Upload, "composite views")
+          .value();
+  VkDescriptorBufferInfo ub{uniforms_.handle(), 0, sizeof(CompositeUniforms)};
+  VkDescriptorBufferInfo vb{views_.handle(), 0, sizeof(ViewsUniforms)};
+  std::array<VkWriteDescriptorSet, 2> w{};
+  for (auto& x : w) {
+    x.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+    x.dstSet = set_;
+    x.descriptorCount = 1;
+    x.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+  }
+  w[0].dstBinding = 2;
+  w[0].pBufferInfo = &ub;
+  w[1].dstBinding = 4;
+  w[1].pBufferInfo = &vb;
+  vkUpdateDescriptorSets(device.handle(), std::uint32_t(w.size()), w.data(), 0, nullptr);
+}
+
+CompositePass::~CompositePass() = default;
+
+void CompositePass::setUniforms(const CompositeUniforms& u) {
+  std::memcpy(uniforms_.mapped(), &u, sizeof(u));
+}
+
+void CompositePass::setViews(const ViewsUniforms& v) {
+  std::memcpy(views_.mapped(), &v, sizeof(v));
+}
+
+VkPipeline CompositePass::pipeline(bool multiview) {
+  DeviceHandle<VkPipeline>& slot = pipelines_[multiview ? 1 : 0];
+  if (slot) return slot.get();
+  std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
+  stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
+  stages[0].module = vert_.get();
+  stages[0].pName = "main";
+  stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
+  stages[1].module = frag_.get();
+  stages[1].pName = "main";
+  VkPipelineVertexInputStateCreateInfo vi{
+      VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+  const FixedPipelineState fixed;
+  VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
+  info.stageCount = std::uint32_t(stages.size());
+  info.pStages = stages.data();
+  info.pVertexInputState = &vi;
+  fixed.apply(info);
+  info.layout = pipelineLayout_.get();
+  info.renderPass = renderPasses_[multiview ? 1 : 0].get();
+  VkPipeline p = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateGraphicsPipelines(device_.handle(), VK_NULL_HANDLE, 1, &info, nullptr, &p));
+  device_.setName(p, VK_OBJECT_TYPE_PIPELINE,
+                  multiview ? "composite pass (multiview)" : "composite pass");
+  slot = DeviceHandle<VkPipeline>(device_.handle(), p, vkDestroyPipeline);
+  return p;
+}
+
+VkFramebuffer CompositePass::framebuffer(const OffscreenTarget& target, int slot, bool multiview) {
+  if (framebufferTarget_ != target.serial()) {
+    for (auto& f : framebuffers_) f.reset();
+    framebufferTarget_ = target.serial();
+  }
+  DeviceHandle<VkFramebuffer>& f = framebuffers_[std::size_t(slot)];
+  if (!f) {
+    VkImageView view = multiview ? target.arrayView() : target.layerView(slot);
+    f = gpu::framebuffer(device_, renderPasses_[multiview ? 1 : 0].get(), {&view, 1},
+                         target.width(), target.height(),
+                         multiview ? "composite framebuffer (multiview)"
+                                   : "composite framebuffer (layer " + std::to_string(slot) + ")");
+  }
+  return f.get();
+}
+
+void CompositePass::record(VkCommandBuffer cmd, const OffscreenTarget& target,
+                           const OffscreenTarget& thin, const OffscreenTarget& mini,
+                           bool multiview) {
+  CHECK(thin.layers() == target.layers() && mini.layers() == target.layers());
+  if (boundThin_ != thin.serial() || boundMini_ != mini.serial()) {
+    std::array<VkDescriptorImageInfo, 2> img{{
+        {sampler_.get(), thin.arrayView(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+        {sampler_.get(), mini.arrayView(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+    }};
+    std::array<VkWriteDescriptorSet, 2> w{};
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      w[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+      w[i].dstSet = set_;
+      w[i].dstBinding = std::uint32_t(i);
+      w[i].descriptorCount = 1;
+      w[i].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+      w[i].pImageInfo = &img[i];
+    }
+    vkUpdateDescriptorSets(device_.handle(), std::uint32_t(w.size()), w.data(), 0, nullptr);
+    boundThin_ = thin.serial();
+    boundMini_ = mini.serial();
+  }
+  std::array<VkImageMemoryBarrier, 2> in{toSampled(thin), toSampled(mini)};
+  vkCmdPipelineBarrier(
+      cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+      VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0, 0, nullptr, 0, nullptr, std::uint32_t(in.size()),
+      in.data());
+
+  multiview = multiview && target.layers() > 1;
+  VkPipeline p = pipeline(multiview);
+  const int passes = multiview ? 1 : target.layers();
+  for (int pass = 0; pass < passes; ++pass) {
+    VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+    begin.renderPass = renderPasses_[multiview ? 1 : 0].get();
+    begin.framebuffer = framebuffer(target, multiview ? 2 : pass, multiview);
+    begin.renderArea = {{0, 0}, {std::uint32_t(target.width()), std::uint32_t(target.height())}};
+    vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p);
+    VkViewport viewport{0.0f, 0.0f, float(target.width()), float(target.height()), 0.0f, 1.0f};
+    vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vkCmdSetScissor(cmd, 0, 1, &begin.renderArea);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelineLayout_.get(), 0, 1,
+                            &set_, 0, nullptr);
+    pushFirstView(cmd, pipelineLayout_.get(), pass);
+    vkCmdDraw(cmd, 6, 1, 0, 0);  // the full-screen quad (composite.vert)
+    vkCmdEndRenderPass(cmd);
+  }
+}
+
+}  // namespace thinvol::gpu

@@ -1,0 +1,75 @@
+// The world-in-miniature's composite pass (Frame::miniature): a full-screen
+// pass that writes the renderer's target from the thin layer (the thin view,
+// rendered alone) and the miniature layer (the classical view of the volume
+// rendered at the views mapped into volume coordinates: the same pixel
+// rays). Per pixel it orders by distance along the pixel's ray (a) the
+// panel, M_flat's plane z = 0 (spec §2) where the thin layer has alpha > 0,
+// (b) the entry of the (cropped) volume box, (c) the pedestal box, opaque
+// and lit grey, and (d) the box's outline, analytically from the
+// similarity, and composites them front to back (premultiplied "over").
+// Stereo: multiview over the target's two layers, or a pass per layer.
+#pragma once
+
+#include <array>
+
+#include <glm/glm.hpp>
+
+#include "renderer/OffscreenTarget.hpp"
+
+namespace thinvol::gpu {
+
+struct ViewsUniforms;
+
+// shaders/composite.frag's block (std140: only vec4/mat4 members). The
+// "frame" is the views' frame relative to M_flat's box centre.
+struct CompositeUniforms {
+  glm::mat4 indexFromFrame;   // affine: frame -> volume index coordinates
+  glm::mat4 volumeFromFrame;  // affine: frame -> volume physical, relative to its centre
+  glm::vec4 dims;             // xyz: voxel-centre box [0, dims - 1] (index)
+  glm::vec4 spacing;  // xyz: mm per index step along each index axis; w: world mm per volume mm
+  glm::vec4 cropLo, cropHi;  // volume physical, relative to the centre
+  glm::vec4 pedestalLo, pedestalHi;
+  glm::vec4 light;          // xyz: unit light direction (volume); w: ambient
+  glm::vec4 pedestalColor;  // rgb: the grey
+  glm::vec4 outlineColor;   // premultiplied
+  glm::ivec4 flags;         // crop on, pedestal on, outline on, -
+  glm::vec4 plane;          // x: z of M_flat's plane in the frame
+};
+static_assert(sizeof(CompositeUniforms) == 2 * 64 + 11 * 16);
+
+class CompositePass {
+ public:
+  CompositePass(const Device& device, MemoryAllocator& allocator);
+  ~CompositePass();
+  CompositePass(const CompositePass&) = delete;
+  CompositePass& operator=(const CompositePass&) = delete;
+
+  void setUniforms(const CompositeUniforms& u);
+  void setViews(const ViewsUniforms& v);
+  // Records the barriers that make the two layers (as the thin and the
+  // classical passes leave them) readable, and the pass into target.
+  void record(VkCommandBuffer cmd, const OffscreenTarget& target, const OffscreenTarget& thin,
+              const OffscreenTarget& mini, bool multiview);
+
+ private:
+  const Device& device_;
+  // [0]: one view per render pass, [1]: multiview over two layers.
+  std::array<DeviceHandle<VkRenderPass>, 2> renderPasses_;
+  std::array<DeviceHandle<VkPipeline>, 2> pipelines_;
+  DeviceHandle<VkDescriptorSetLayout> setLayout_;
+  DeviceHandle<VkPipelineLayout> pipelineLayout_;
+  DeviceHandle<VkShaderModule> vert_, frag_;
+  DeviceHandle<VkDescriptorPool> pool_;
+  DeviceHandle<VkSampler> sampler_;
+  VkDescriptorSet set_ = VK_NULL_HANDLE;
+  Buffer uniforms_, views_;
+  std::uint64_t boundThin_ = 0, boundMini_ = 0;
+  // Framebuffers of the current target: [0, 1] per layer, [2] multiview.
+  std::array<DeviceHandle<VkFramebuffer>, 3> framebuffers_;
+  std::uint64_t framebufferTarget_ = 0;
+
+  VkPipeline pipeline(bool multiview);
+  VkFramebuffer framebuffer(const OffscreenTarget& target, int slot, bool multiview);
+};
+
+}  // namespace thinvol::gpu
