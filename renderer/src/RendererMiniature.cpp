@@ -20,10 +20,14 @@ constexpr double kPedestalGrey = 0.6, kPedestalAmbient = 0.35;
 }  // namespace
 
 bool isSimilarity(const glm::dmat4& T) {
-  if (T[0][3] != 0.0 || T[1][3] != 0.0 || T[2][3] != 0.0 || T[3][3] != 1.0) return false;
   const glm::dmat3 m(T);
   const double s2 = glm::dot(m[0], m[0]);
   if (!(s2 > 0.0) || !std::isfinite(s2)) return false;
+  // The last row (a product of inverses leaves rounding there).
+  const double s = std::sqrt(s2);
+  if (std::abs(T[0][3]) > 1e-9 / s || std::abs(T[1][3]) > 1e-9 / s ||
+      std::abs(T[2][3]) > 1e-9 / s || std::abs(T[3][3] - 1.0) > 1e-9)
+    return false;
   const double tol = 1e-6 * s2;
   for (int a = 0; a < 3; ++a) {
     if (std::abs(glm::dot(m[a], m[a]) - s2) > tol) return false;

@@ -440,6 +440,9 @@ TEST(CameraTransformed, PixelRaysMapOntoTheTransformedCamerasRays) {
         glm::rotate(glm::dmat4(1.0), 3.0 * u(rng), axis) *
         glm::scale(glm::dmat4(1.0), glm::dvec3(s));
     ASSERT_TRUE(isSimilarity(T));
+    // Products with inverses (as the XR app's T_flat_local x T_local_volume)
+    // leave rounding in the last row: still a similarity.
+    ASSERT_TRUE(isSimilarity(glm::inverse(glm::scale(T, glm::dvec3(1e3))) * T));
     const Camera t = c.transformed(T);
     for (int j = 0; j < c.height; j += 4)
       for (int i = 0; i < c.width; i += 5) {

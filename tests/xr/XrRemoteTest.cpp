@@ -173,8 +173,10 @@ TEST_F(XrRemote, ControllerPaintsGrabsAndCyclesTools) {
   // Tools: A, A, B from "both +".
   const json v = readJson(cap / "views.json");
   EXPECT_EQ(v.at("tool").at("changes").get<int>(), 3) << v.dump(2);
-  // Projection, floor, miniature, the laser ray and the tablet card.
-  EXPECT_EQ(v.at("layers").get<int>(), 5);
+  // Projection, floor, the laser ray and the tablet card; the miniature is
+  // in the eyes (the projection layer).
+  EXPECT_EQ(v.at("layers").get<int>(), 4);
+  EXPECT_TRUE(v.at("miniature").at("visible").get<bool>());
   EXPECT_EQ(v.at("tool").at("tool").get<std::string>(), "both");
   EXPECT_EQ(v.at("tool").at("sign").get<int>(), -1);
   // Full deflection for about a second: at most doubled / halved (frames

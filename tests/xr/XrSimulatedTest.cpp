@@ -1,7 +1,8 @@
 // `thinvol xr` on Monado's simulated HMD (SIMULATED_ENABLE=1, null
 // compositor): the session runs N frames and exits 0 with zero validation
 // messages, and each eye's swapchain contents equal the renderer's image of
-// the same eye, reconstructed here from the pose and field of view that
+// the same eye — the thin view with the world-in-miniature beside it —,
+// reconstructed here from the pose, field of view and miniature that
 // views.json reports (≤ 1/255 RMSE).
 #include <algorithm>
 #include <cstdio>
@@ -36,20 +37,21 @@ TEST_F(XrSimulated, EyesEqualTheRendererAtTheReportedPoses) {
   const fs::path cap = dir / "capture";
   XrRun r =
       run(xrEnvironment(Driver::Simulated),
-          {"xr", "--demo", "scroll", "--mode", "mip", "--frames", "3", "--panel-width", "2",
+          {"xr", "--demo", "scroll", "--mode", "mip", "--frames", "3", "--panel-width", "1",
            "--eye-size", std::to_string(W) + "x" + std::to_string(H), "--capture", cap.string()});
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   expectNoValidationMessages(r);
   ASSERT_TRUE(fs::exists(cap / "views.json")) << r.err;
   const json v = readJson(cap / "views.json");
   EXPECT_EQ(v.at("frames_rendered").get<int>(), 3);
-  // The projection layer, the floor grid and the classical-view miniature
-  // (quad layers; the core validation layer checks their structs).
-  EXPECT_EQ(v.at("layers").get<int>(), 3);
+  // The projection layer and the floor grid (a quad layer; the core
+  // validation layer checks its struct); the miniature is in the eyes.
+  EXPECT_EQ(v.at("layers").get<int>(), 2);
   const glm::dmat4 T_flat_local =
       glm::inverse(matrixOf(v.at("panel").at("T_local_flat_column_major")));
-  // Spec §5: the panel's centre at (0, 0, -1.2) m; --panel-width 2 makes
-  // the scroll fill most of the view.
+  // Spec §5: the panel's centre at (0, 0, -1.2) m; at --panel-width 1 the
+  // scroll fills the middle of the view and the miniature stands to its
+  // right, 0.5 m beyond its edge.
   const glm::dvec3 centre = vec3Of(v.at("panel").at("centre_local"));
   EXPECT_NEAR(glm::length(centre - glm::dvec3(0, 0, -1.2)), 0.0, 1e-9);
 
@@ -71,6 +73,25 @@ TEST_F(XrSimulated, EyesEqualTheRendererAtTheReportedPoses) {
   ASSERT_TRUE(renderer.ok());
   ASSERT_TRUE((*renderer)->setVolume(scene->volume).ok());
   ASSERT_TRUE((*renderer)->setShell(shell).ok());
+
+  // The frame's miniature, rebuilt from views.json.
+  const json& mj = v.at("miniature");
+  ASSERT_TRUE(mj.at("visible").get<bool>());
+  gpu::Miniature mini;
+  mini.worldFromVolume = matrixOf(mj.at("worldFromVolume_column_major"));
+  mini.params = view->params;
+  mini.params.drawSurface = mj.at("draw_surface").get<bool>();
+  EXPECT_FALSE(mj.contains("crop"));
+  mini.pedestal = Box{vec3Of(mj.at("pedestal").at("lo")), vec3Of(mj.at("pedestal").at("hi"))};
+  mini.outline = mj.at("outline").get<bool>();
+  // Fixed in the room: T_flat_local x T_local_volume.
+  const glm::dmat4 T_local_volume = matrixOf(mj.at("T_local_volume_column_major"));
+  const glm::dmat4 product = T_flat_local * T_local_volume;
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r)
+      EXPECT_NEAR(product[c][r], mini.worldFromVolume[c][r],
+                  1e-9 * (1.0 + std::abs(product[c][r])));
+  int miniaturePixels = 0, litPanel = 0;
 
   ASSERT_EQ(v.at("views").size(), 2u);
   const glm::dmat3 R(T_flat_local);
@@ -95,8 +116,19 @@ TEST_F(XrSimulated, EyesEqualTheRendererAtTheReportedPoses) {
     const Camera cam = Camera::fromPose(eyeFlat, rot * pose.orientation, fov, W, H);
     EXPECT_NEAR(glm::length(vec3Of(eye.at("camera").at("eye")) - eyeFlat), 0.0, 1e-9);
 
-    auto ref = (*renderer)->renderThin(cam, view->params);
-    ASSERT_TRUE(ref.ok());
+    gpu::Frame frame{gpu::FrameKind::Thin, {cam}, view->params};
+    frame.miniature = mini;
+    auto refs = (*renderer)->renderViews(frame);
+    ASSERT_TRUE(refs.ok()) << refs.error().message();
+    const ImageRGBA* ref = &(*refs)[0];
+    // Where the miniature shows: the pixels that differ from the thin view alone.
+    auto thinOnly = (*renderer)->renderThin(cam, view->params);
+    ASSERT_TRUE(thinOnly.ok());
+    int eyeMiniature = 0;
+    for (std::size_t k = 0; k < ref->pixels.size(); ++k)
+      eyeMiniature += glm::any(glm::greaterThan(glm::abs(ref->pixels[k] - thinOnly->pixels[k]),
+                                                glm::vec4(2.0f / 255.0f)));
+    miniaturePixels += eyeMiniature;
     auto shot = readPngRGBA(cap / (name + ".png"));
     ASSERT_TRUE(shot.ok());
     ASSERT_EQ(shot->width, W);
@@ -110,15 +142,24 @@ TEST_F(XrSimulated, EyesEqualTheRendererAtTheReportedPoses) {
         want.at(x, y) = glm::vec4(glm::round(glm::vec3(c) * 255.0f) / 255.0f, 1.0f);
         const glm::vec4& s = shot->at(x, y);
         EXPECT_EQ(s.a, 1.0f);  // composited over black
-        if (std::max({s.r, s.g, s.b}) > 2.0f / 255.0f) ++lit;
+        // The panel's own pixels (the thin view alone).
+        const glm::vec4& t = thinOnly->at(x, y);
+        if (std::max({s.r, s.g, s.b}) > 2.0f / 255.0f && std::max({t.r, t.g, t.b}) > 2.0f / 255.0f)
+          ++lit;
       }
-    // The panel's text is in view (a black image would equal anything dark).
-    EXPECT_GT(lit, 8);
+    litPanel += lit;
     const ImageDiff d = compareImages(want, *shot);
     EXPECT_LE(d.rmse, 1.0) << "max abs " << d.maxAbs;
-    std::printf("[ xr eye %s ] %dx%d, RMSE %.3f/255, max %.1f/255, %d lit pixels\n", name.c_str(),
-                W, H, d.rmse, d.maxAbs, lit);
+    std::printf(
+        "[ xr eye %s ] %dx%d, RMSE %.3f/255, max %.1f/255, %d lit panel pixels, %d of the "
+        "miniature\n",
+        name.c_str(), W, H, d.rmse, d.maxAbs, lit, eyeMiniature);
   }
+  // The panel's text is in view (a black image would equal anything dark;
+  // 4 to 11 of its pixels per eye at --panel-width 1, the simulated head
+  // moves), and so is the miniature (its pixels are part of what was compared).
+  EXPECT_GT(litPanel, 8);
+  EXPECT_GT(miniaturePixels, 20);
   EXPECT_EQ((*renderer)->instance().warningCount() + (*renderer)->instance().errorCount(), 0u);
 }
 

@@ -9,7 +9,7 @@
 // buttons). Each click is the trigger held 1 s with the ray on the tablet;
 // the app acknowledges with -v lines. Then SIGTERM: the saved session has
 // tool both −, no ray length changed (the trigger did not paint), and the
-// last frame has no miniature layer.
+// last frame has no miniature.
 #include <atomic>
 #include <mutex>
 
@@ -144,8 +144,9 @@ TEST_F(XrTablet, AimAndTriggerClickThePanelsWidgets) {
   EXPECT_EQ(r.err.find("xr: painting"), std::string::npos) << r.err;
 
   const json v = readJson(cap / "views.json");
-  // Projection, floor, laser and tablet: the miniature is off.
+  // Projection, floor, laser and tablet; the miniature (in the eyes) is off.
   EXPECT_EQ(v.at("layers").get<int>(), 4);
+  EXPECT_FALSE(v.at("miniature").at("visible").get<bool>());
   EXPECT_EQ(v.at("tool").at("tool").get<std::string>(), "both");
   EXPECT_EQ(v.at("tool").at("sign").get<int>(), -1);
   // The ray the app saw hits the tablet where the script aimed.

@@ -161,6 +161,52 @@ TEST(XrRoomLayers, FloorGrid) {
   for (const auto& px : g.pixels) EXPECT_LE(std::max({px.r, px.g, px.b}), px.a);  // premultiplied
 }
 
+// The world-in-miniature's place: z up, 0.35 m across, beside the panel's
+// right edge and below its centre, the pedestal from the floor to just
+// under the box; random boxes and panel placements.
+TEST(XrRoomLayers, MiniaturePlacement) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 40; ++trial) {
+    const glm::dvec3 boxLo(-100.0 * u(rng), -80.0 * u(rng), 10.0 * u(rng));
+    const glm::dvec3 boxHi =
+        boxLo + glm::dvec3(20.0 + 200.0 * u(rng), 20.0 + 200.0 * u(rng), 20.0 + 100.0 * u(rng));
+    const glm::dvec3 flatLo(0.0, 10.0 * u(rng), 0.0);
+    const glm::dvec3 flatHi(100.0 + 600.0 * u(rng), 50.0 + 100.0 * u(rng), 0.0);
+    const glm::dmat4 T_local_flat = defaultPanelPose(flatLo, flatHi, 0.3 + 2.0 * u(rng));
+    const double floorY = -1.2 - 0.6 * u(rng);
+    const MiniaturePlacement p =
+        miniaturePlacement(boxLo, boxHi, T_local_flat, flatLo, flatHi, floorY);
+    const glm::dmat4& T = p.T_local_volume;
+    const auto local = [&](const glm::dvec3& v) { return glm::dvec3(T * glm::dvec4(v, 1.0)); };
+    const glm::dmat3 L(T);
+    const double s = glm::length(L[0]);
+    // A similarity: orthogonal columns of one length, no mirror; z up.
+    EXPECT_NEAR(glm::length(L[1]), s, 1e-12);
+    EXPECT_NEAR(glm::length(L[2]), s, 1e-12);
+    EXPECT_NEAR(glm::dot(L[0], L[1]), 0.0, 1e-12);
+    EXPECT_GT(glm::determinant(L), 0.0);
+    EXPECT_NEAR(glm::length(L[2] / s - glm::dvec3(0, 1, 0)), 0.0, 1e-12);
+    const glm::dvec3 e = boxHi - boxLo;
+    EXPECT_NEAR(s * std::max({e.x, e.y, e.z}), kMiniatureSize, 1e-12);
+    // Centred 0.5 m right of the panel's right edge, 0.35 m below its centre.
+    const glm::dvec3 mid = 0.5 * (flatLo + flatHi);
+    const glm::dvec3 edge(T_local_flat * glm::dvec4(flatHi.x, mid.y, 0.0, 1.0));
+    const glm::dvec3 panel(T_local_flat * glm::dvec4(mid.x, mid.y, 0.0, 1.0));
+    const glm::dvec3 c = local(0.5 * (boxLo + boxHi));
+    EXPECT_NEAR(c.x - edge.x, kMiniatureRight, 1e-12);
+    EXPECT_NEAR(panel.y - c.y, kMiniatureDrop, 1e-12);
+    EXPECT_NEAR(c.z, edge.z, 1e-12);
+    // The pedestal: from the floor to 1 cm under the box, inside its footprint.
+    EXPECT_NEAR(local(p.pedestal.lo).y, floorY, 1e-9);
+    EXPECT_NEAR(local(boxLo).y - local(p.pedestal.hi).y, kPedestalGap, 1e-9);
+    EXPECT_GT(p.pedestal.lo.x, boxLo.x);
+    EXPECT_LT(p.pedestal.hi.x, boxHi.x);
+    EXPECT_GT(p.pedestal.lo.y, boxLo.y);
+    EXPECT_LT(p.pedestal.hi.y, boxHi.y);
+  }
+}
+
 // The tablet above the left grip, and the aim ray's hit in its pixels.
 TEST(XrTabletGeometry, PoseAndHit) {
   EyePose grip;

@@ -33,27 +33,11 @@ struct XrOptions {
   SceneInputOptions inputs;
   ViewOptions view;
   std::string session, capture, eyeSize, mirrorScreenshot;
-  bool mirror = false;
+  bool mirror = false, noMiniature = false;
   std::optional<std::string> bindings;
   int frames = 0;
   double panelWidth = 0.0;
 };
-
-// The miniature's camera: the volume box from the oblique direction of
-// `render --context`, z up.
-Camera miniatureCamera(const Volume& v) {
-  const glm::dvec3 a = v.indexToPhysical(glm::dvec3(0.0));
-  const glm::dvec3 b = v.indexToPhysical(glm::dvec3(v.dims() - glm::ivec3(1)));
-  const glm::dvec3 centre = 0.5 * (a + b);
-  Camera c;
-  c.width = c.height = XrRoomLayers::kMiniaturePixels;
-  c.fovYDegrees = 40.0;
-  const double dist = 0.5 * glm::length(b - a) / std::sin(glm::radians(20.0)) * 1.05;
-  c.target = centre;
-  c.eye = centre + dist * glm::normalize(glm::dvec3(0.55, -1.0, 0.45));
-  c.up = {0, 0, 1};
-  return c;
-}
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -92,8 +76,9 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
                   "options; saved on every exit and autosaved while painting")
       ->group("Data");
   addViewOptions(*cmd, o->view);
-  // The headset is the camera, and the classical view is not in the room
-  // yet: those options of `render` do not apply.
+  // The headset is the camera, and the classical view is the miniature
+  // beside the panel (always with M_curv): those options of `render` do not
+  // apply.
   for (const char* name : {"--camera", "--fit", "--size", "--eye", "--target", "--up", "--fov",
                            "--ortho-height", "--backface", "--context", "--crop", "--no-surface"})
     cmd->remove_option(cmd->get_option(name));
@@ -116,6 +101,10 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
       ->group("XR");
   cmd->add_option("--mirror-screenshot", o->mirrorScreenshot,
                   "PNG of the last frame the --mirror window showed")
+      ->group("XR");
+  cmd->add_flag("--no-miniature", o->noMiniature,
+                "Start with the world-in-miniature beside the panel hidden (the tablet's "
+                "\"context view\" shows it)")
       ->group("XR");
   cmd->add_option("--bindings", o->bindings,
                   "Controller bindings TOML file over config/bindings.toml (docs/xr.md)")
@@ -246,26 +235,15 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
                      [&] {
                        if (autosave) autosave->markDirty();
                      });
-    // The floor grid and the classical-view miniature beside the panel,
-    // re-rendered after each stroke (M_curv may have moved).
+    // The world-in-miniature beside the panel, in the eyes' frames (the
+    // classical view of the volume on a pedestal, with M_curv and the
+    // session's crop box); the floor grid and the laser as quad layers.
+    loop.setMiniatureVolume(scene.volume);
+    loop.setMiniatureCrop(view->params.crop);
+    loop.setMiniatureVisible(!o->noMiniature);
     auto quadUpload = std::make_unique<XrEyeUpload>((*renderer)->device());
     auto room = std::make_unique<XrRoomLayers>(xrp);
     room->uploadFloor(*quadUpload);
-    const Camera miniCamera = miniatureCamera(scene.volume);
-    std::size_t miniStrokes = SIZE_MAX;
-    Result<void> miniError;
-    auto renderMiniature = [&] {
-      if (miniStrokes == inter->strokes() || !miniError) return;
-      auto img = (*renderer)->renderClassical(miniCamera, view->params);
-      if (img)
-        room->setMiniature(*quadUpload, *img);
-      else
-        miniError = img.error();
-      miniStrokes = inter->strokes();
-    };
-    // Before the loop: the first frame should not wait for the classical
-    // pass (its first use builds its pipelines).
-    renderMiniature();
     // The tablet: the panel at the left grip, the right aim as its mouse.
     auto tablet = std::make_unique<XrTablet>(xrp, (*renderer)->device());
     XrTabletTargets targets{**renderer,
@@ -296,8 +274,7 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
           [&](VkImage image, VkFormat format, int w, int h) { mirror->show(image, format, w, h); });
     loop.addExtraLayers([&](XrTime time, const XrInputState& in,
                             std::vector<XrCompositionLayerBaseHeader*>& layers) {
-      renderMiniature();
-      room->append(inter->T_local_flat(), lo, hi, layers);
+      room->append(layers);
       room->appendLaser(*quadUpload, in.rightAim, inter->T_local_flat(), loop.headPosition(),
                         layers);
       if (in.leftGrip.valid) {
@@ -367,7 +344,6 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     xrp.destroySession();
 
     if (!saved) return saved.error();
-    if (!miniError) return miniError.error();
     if (!tabletError) return tabletError.error();
     if (!stats) return stats.error();
     if (lost && !g.quiet)

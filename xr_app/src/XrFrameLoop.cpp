@@ -38,6 +38,13 @@ json vec3(const glm::dvec3& v) {
   return {v.x, v.y, v.z};
 }
 
+json columnMajor(const glm::dmat4& T) {
+  json m = json::array();
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) m.push_back(T[c][r]);
+  return m;
+}
+
 }  // namespace
 
 XrFrameLoop::XrFrameLoop(XrProgram& program, gpu::Renderer& renderer, XrSwapchains& swapchains,
@@ -55,6 +62,50 @@ XrFrameLoop::XrFrameLoop(XrProgram& program, gpu::Renderer& renderer, XrSwapchai
       shellMutex_(shellMutex),
       onEdit_(std::move(onEdit)),
       upload_(renderer.device()) {}
+
+void XrFrameLoop::setMiniatureVolume(const Volume& volume) {
+  // The bounds of the voxel-centre box's corners (physical).
+  glm::dvec3 lo(1e300), hi(-1e300);
+  const glm::ivec3 d = volume.dims() - 1;
+  for (int k = 0; k < 8; ++k) {
+    const glm::dvec3 p =
+        volume.indexToPhysical(glm::dvec3((k & 1) ? d.x : 0, (k & 2) ? d.y : 0, (k & 4) ? d.z : 0));
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  miniatureBoxLo_ = lo;
+  miniatureBoxHi_ = hi;
+  miniaturePlace_.reset();
+}
+
+std::optional<gpu::Miniature> XrFrameLoop::miniature(XrTime time, const glm::dmat4& T_flat_local) {
+  if (!miniatureVisible_ || !miniatureBoxLo_) return std::nullopt;
+  if (!miniaturePlace_) {
+    // Fixed in the room: beside the panel's first place, on the floor.
+    double floorY = -1.6;
+    if (program_.stageSpace() != XR_NULL_HANDLE) {
+      XrSpaceLocation loc{XR_TYPE_SPACE_LOCATION};
+      if (XR_SUCCEEDED(xrLocateSpace(program_.stageSpace(), program_.localSpace(), time, &loc)) &&
+          (loc.locationFlags & XR_SPACE_LOCATION_POSITION_VALID_BIT))
+        floorY = loc.pose.position.y;
+    }
+    glm::dvec3 lo, hi;
+    shell_.flatBounds(lo, hi);
+    miniaturePlace_ = miniaturePlacement(*miniatureBoxLo_, *miniatureBoxHi_,
+                                         interaction_.initialT_local_flat(), lo, hi, floorY);
+  }
+  gpu::Miniature m;
+  m.worldFromVolume = T_flat_local * miniaturePlace_->T_local_volume;
+  for (int c = 0; c < 4; ++c) m.worldFromVolume[c][3] = c == 3 ? 1.0 : 0.0;  // affine exactly
+  // The thin view's settings with the classical view's: M_curv and its
+  // overlay drawn, the crop box.
+  m.params = params_;
+  m.params.drawSurface = true;
+  m.params.crop = miniatureCrop_;
+  m.pedestal = miniaturePlace_->pedestal;
+  m.outline = true;
+  return m;
+}
 
 Result<XrLoopStats> XrFrameLoop::run(const XrLoopOptions& o) {
   XrLoopStats stats;
@@ -189,6 +240,7 @@ Result<void> XrFrameLoop::renderFrame(const XrFrameState& fs, const XrInputState
     // swapchain images (their contents are discarded: every pixel is written).
     std::vector<EyeRender> eyes;
     gpu::Frame frame{gpu::FrameKind::Thin, {}, params_, true};
+    frame.miniature = miniature(fs.predictedDisplayTime, T_flat_local);
     std::vector<gpu::ExternalImage> outputs;
     std::vector<VkImage> targets;
     for (std::uint32_t e = 0; e < n; ++e) {
@@ -230,6 +282,7 @@ Result<void> XrFrameLoop::renderFrame(const XrFrameState& fs, const XrInputState
       views_ = views;
       eyes_ = std::move(eyes);
       captured_ = std::move(captured);
+      lastMiniature_ = frame.miniature;
     }
   }
   for (const auto& extra : extraLayers_) extra(fs.predictedDisplayTime, in, layers);
@@ -269,12 +322,22 @@ Result<void> XrFrameLoop::writeCapture(const std::string& dir, const XrFrameStat
                        {"height", er.camera.height}}}});
   }
   const glm::dmat4& T = interaction_.T_local_flat();
-  json m = json::array();
-  for (int c = 0; c < 4; ++c)
-    for (int r = 0; r < 4; ++r) m.push_back(T[c][r]);
-  json initial = json::array();
-  for (int c = 0; c < 4; ++c)
-    for (int r = 0; r < 4; ++r) initial.push_back(interaction_.initialT_local_flat()[c][r]);
+  const json m = columnMajor(T), initial = columnMajor(interaction_.initialT_local_flat());
+  // The captured frame's miniature: enough to rebuild its gpu::Miniature.
+  json mini = {{"visible", lastMiniature_.has_value()}};
+  if (lastMiniature_) {
+    mini["worldFromVolume_column_major"] = columnMajor(lastMiniature_->worldFromVolume);
+    if (miniaturePlace_)
+      mini["T_local_volume_column_major"] = columnMajor(miniaturePlace_->T_local_volume);
+    if (lastMiniature_->pedestal)
+      mini["pedestal"] = {{"lo", vec3(lastMiniature_->pedestal->lo)},
+                          {"hi", vec3(lastMiniature_->pedestal->hi)}};
+    if (lastMiniature_->params.crop)
+      mini["crop"] = {{"lo", vec3(lastMiniature_->params.crop->lo)},
+                      {"hi", vec3(lastMiniature_->params.crop->hi)}};
+    mini["outline"] = lastMiniature_->outline;
+    mini["draw_surface"] = lastMiniature_->params.drawSurface;
+  }
   glm::dvec3 lo, hi;
   shell_.flatBounds(lo, hi);
   const glm::dvec3 centre = glm::dvec3(T * glm::dvec4(0.5 * (lo + hi), 1.0));
@@ -302,6 +365,7 @@ Result<void> XrFrameLoop::writeCapture(const std::string& dir, const XrFrameStat
                 {"changes", stats.toolChanges}}},
               {"strokes", interaction_.strokes()},
               {"layers", lastLayerCount_},
+              {"miniature", mini},
               {"hands", hand}};
   const std::string text = doc.dump(2) + "\n";
   return writeBytesAtomically(fs_::path(dir) / "views.json", text.data(), text.size());

@@ -3,13 +3,18 @@
 // both eyes in M_flat's frame in one multiview frame straight into the
 // eyes' swapchain images (Renderer::renderFrame with external images) →
 // xrEndFrame with one projection layer (and the layers of `extraLayers`).
+// The frame carries the world-in-miniature (gpu::Frame::miniature): the
+// classical view of the volume on a pedestal beside the panel, fixed in the
+// room (miniaturePlacement), drawn depth-correct in both eyes.
 // --capture writes the eyes and views.json (the poses, fields of view,
-// cameras and the panel placement a test needs to reproduce the frame).
+// cameras, the panel placement and the miniature a test needs to reproduce
+// the frame).
 #pragma once
 
 #include <atomic>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +23,7 @@
 #include "XrInput.hpp"
 #include "XrInteraction.hpp"
 #include "XrProgram.hpp"
+#include "XrRoomLayers.hpp"
 #include "XrSwapchains.hpp"
 #include "renderer/Renderer.hpp"
 
@@ -64,6 +70,13 @@ class XrFrameLoop {
   // The thin view's settings (the tablet changes them).
   const RenderParams& params() const { return params_; }
   void setParams(const RenderParams& p) { params_ = p; }
+  // The world-in-miniature: the volume whose box it shows (call once; none:
+  // no miniature), whether it is shown (the tablet's "context view") and
+  // the crop box of its classical view (the session's; XR ROI selection).
+  void setMiniatureVolume(const Volume& volume);
+  void setMiniatureVisible(bool on) { miniatureVisible_ = on; }
+  bool miniatureVisible() const { return miniatureVisible_; }
+  void setMiniatureCrop(std::optional<Box> crop) { miniatureCrop_ = std::move(crop); }
   // The last whole frame's wall time (ms; 0 before the second frame).
   double lastFrameMs() const { return lastFrameMs_; }
   // The mean of this frame's eye positions in LOCAL (for billboards).
@@ -76,6 +89,9 @@ class XrFrameLoop {
                            const XrLoopOptions& o, XrLoopStats& stats);
   Result<void> writeCapture(const std::string& dir, const XrFrameState& fs, const XrInputState& in,
                             const XrLoopStats& stats) const;
+  // The frame's miniature (empty when hidden or without a volume); places
+  // it on the first call (the floor: STAGE located in LOCAL at `time`).
+  std::optional<gpu::Miniature> miniature(XrTime time, const glm::dmat4& T_flat_local);
 
   XrProgram& program_;
   gpu::Renderer& renderer_;
@@ -91,6 +107,11 @@ class XrFrameLoop {
   std::function<void(XrInputState&)> inputFilter_;
   Mirror mirror_;
   std::size_t lastLayerCount_ = 0;
+  std::optional<glm::dvec3> miniatureBoxLo_, miniatureBoxHi_;  // the volume's box (physical)
+  std::optional<MiniaturePlacement> miniaturePlace_;
+  bool miniatureVisible_ = true;
+  std::optional<Box> miniatureCrop_;
+  std::optional<gpu::Miniature> lastMiniature_;  // the last rendered frame's, for --capture
   glm::dvec3 head_{0.0};
   double lastFrameMs_ = 0.0;
   bool paintingReported_ = false;  // "xr: painting" said for this stroke

@@ -60,10 +60,33 @@ ImageRGBA floorGridImage(int pixels, double metres) {
 }
 
 XrRoomLayers::XrRoomLayers(const XrProgram& program)
-    : program_(program),
-      floor_(program, kFloorPixels, kFloorPixels),
-      miniature_(program, kMiniaturePixels, kMiniaturePixels),
-      laser_(program, 8, 128) {}
+    : program_(program), floor_(program, kFloorPixels, kFloorPixels), laser_(program, 8, 128) {}
+
+MiniaturePlacement miniaturePlacement(const glm::dvec3& boxLo, const glm::dvec3& boxHi,
+                                      const glm::dmat4& T_local_flat, const glm::dvec3& flatLo,
+                                      const glm::dvec3& flatHi, double floorY) {
+  const glm::dvec3 extent = boxHi - boxLo;
+  const double largest = std::max({extent.x, extent.y, extent.z, 1e-9});
+  const double s = kMiniatureSize / largest;  // m per mm
+  // Volume x -> LOCAL +x, y -> LOCAL -z, z -> LOCAL +y (up): a rotation.
+  const glm::dmat3 R(glm::dvec3(1, 0, 0), glm::dvec3(0, 0, -1), glm::dvec3(0, 1, 0));
+  const glm::dvec3 midFlat(0.5 * (flatLo + flatHi));
+  const glm::dvec3 edge(T_local_flat * glm::dvec4(flatHi.x, midFlat.y, 0.0, 1.0));
+  const glm::dvec3 panelCentre(T_local_flat * glm::dvec4(midFlat.x, midFlat.y, 0.0, 1.0));
+  const glm::dvec3 centre(edge.x + kMiniatureRight, panelCentre.y - kMiniatureDrop, edge.z);
+  const glm::dvec3 boxCentre = 0.5 * (boxLo + boxHi);
+  MiniaturePlacement p;
+  glm::dmat4 T(R * s);
+  T[3] = glm::dvec4(centre - R * (s * boxCentre), 1.0);
+  p.T_local_volume = T;
+  // The box's bottom (LOCAL y) and the floor, in volume z.
+  const double bottomY = centre.y - 0.5 * s * extent.z;
+  const double floorZ = boxLo.z - (bottomY - floorY) / s;
+  const glm::dvec3 inset = 0.1 * extent;
+  p.pedestal.lo = glm::dvec3(boxLo.x + inset.x, boxLo.y + inset.y, std::min(floorZ, boxLo.z));
+  p.pedestal.hi = glm::dvec3(boxHi.x - inset.x, boxHi.y - inset.y, boxLo.z - kPedestalGap / s);
+  return p;
+}
 
 ImageRGBA laserImage(int width, int height) {
   ImageRGBA img(width, height);
@@ -113,13 +136,7 @@ void XrRoomLayers::uploadFloor(XrEyeUpload& upload) {
   floorUploaded_ = true;
 }
 
-void XrRoomLayers::setMiniature(XrEyeUpload& upload, const ImageRGBA& image) {
-  miniature_.setImage(upload, image);
-}
-
-void XrRoomLayers::append(const glm::dmat4& T_local_flat, const glm::dvec3& flatLo,
-                          const glm::dvec3& flatHi,
-                          std::vector<XrCompositionLayerBaseHeader*>& layers) {
+void XrRoomLayers::append(std::vector<XrCompositionLayerBaseHeader*>& layers) {
   // The floor: STAGE's y = 0, else 1.6 m below LOCAL's origin; under the
   // panel's default place. A quad lies in its xy-plane: rotate it flat.
   if (floor_.hasImage()) {
@@ -129,19 +146,6 @@ void XrRoomLayers::append(const glm::dmat4& T_local_flat, const glm::dvec3& flat
     p.orientation = glm::angleAxis(-0.5 * glm::pi<double>(), glm::dvec3(1, 0, 0));
     layers.push_back(floor_.layer(stage ? program_.stageSpace() : program_.localSpace(), p,
                                   {kFloorMetres, kFloorMetres}));
-  }
-  // The miniature: 0.4 m square, 0.3 m right of the panel's right edge,
-  // facing the same way as the panel, lower than its centre.
-  if (miniature_.hasImage() && miniatureVisible_) {
-    const glm::dvec3 right(flatHi.x, 0.5 * (flatLo.y + flatHi.y), 0.0);
-    const glm::dvec3 edge = glm::dvec3(T_local_flat * glm::dvec4(right, 1.0));
-    const glm::dmat3 R = glm::dmat3(T_local_flat);
-    const double scale = glm::length(R[0]);
-    const glm::dmat3 rot = R / scale;
-    EyePose p;
-    p.position = edge + rot * glm::dvec3(0.5, -0.2, 0.1);
-    p.orientation = glm::quat_cast(rot);
-    layers.push_back(miniature_.layer(program_.localSpace(), p, {0.4, 0.4}));
   }
 }
 

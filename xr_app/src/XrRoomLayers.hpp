@@ -1,9 +1,10 @@
 // What stands in the room besides the panel, as OpenXR quad layers (each
 // with its own swapchain, composited by the runtime): a floor grid on the
-// STAGE floor (LOCAL 1.6 m down without STAGE), and a picture of the
-// classical view (the volume with M_curv and the crop box) on a stand
-// beside the panel — a first world-in-miniature: flat, re-rendered after
-// each stroke, not yet a 3-D miniature. The tablet (Dear ImGui) is XrTablet.
+// STAGE floor (LOCAL 1.6 m down without STAGE) and the laser. The
+// world-in-miniature (the classical view of the volume on a pedestal beside
+// the panel) is drawn in the eye views themselves, depth-correct
+// (gpu::Frame::miniature, set by XrFrameLoop); miniaturePlacement says
+// where it stands. The tablet (Dear ImGui) is XrTablet.
 #pragma once
 
 #include <memory>
@@ -19,6 +20,7 @@
 #include "XrSwapchains.hpp"
 #include "interaction/Tools.hpp"
 #include "scene/Image.hpp"
+#include "scene/RenderParams.hpp"
 
 namespace thinvol::app {
 
@@ -45,16 +47,29 @@ ImageRGBA floorGridImage(int pixels, double metres);
 // The laser: a bright core across the width, fading out along the length.
 ImageRGBA laserImage(int width, int height);
 
+// Where the world-in-miniature stands in LOCAL (pure: no OpenXR types).
+struct MiniaturePlacement {
+  glm::dmat4 T_local_volume{1.0};  // volume mm -> LOCAL m, a similarity
+  Box pedestal;                    // volume coordinates (mm)
+};
+// The volume's box [boxLo, boxHi] (physical, axis-aligned: the voxel-centre
+// box's bounds) with its z axis up (LOCAL +y, volume x along LOCAL +x),
+// scaled to kMiniatureSize across its largest extent, centred
+// kMiniatureRight right of the panel's right edge (the panel placed by
+// T_local_flat, M_flat's box [flatLo, flatHi]) and kMiniatureDrop below the
+// panel's centre; the pedestal below it, from the floor (LOCAL y = floorY)
+// up to kPedestalGap below the box, 80% of its footprint.
+constexpr double kMiniatureSize = 0.35, kMiniatureRight = 0.5, kMiniatureDrop = 0.35;
+constexpr double kPedestalGap = 0.01;
+MiniaturePlacement miniaturePlacement(const glm::dvec3& boxLo, const glm::dvec3& boxHi,
+                                      const glm::dmat4& T_local_flat, const glm::dvec3& flatLo,
+                                      const glm::dvec3& flatHi, double floorY);
+
 class XrRoomLayers {
  public:
   explicit XrRoomLayers(const XrProgram& program);
-  void setMiniature(XrEyeUpload& upload, const ImageRGBA& image);
-  // The tablet's "context view" checkbox shows or hides the miniature.
-  void setMiniatureVisible(bool on) { miniatureVisible_ = on; }
-  // Appends the floor and the miniature (beside the panel placed by
-  // T_local_flat, whose M_flat box is [flatLo, flatHi]).
-  void append(const glm::dmat4& T_local_flat, const glm::dvec3& flatLo, const glm::dvec3& flatHi,
-              std::vector<XrCompositionLayerBaseHeader*>& layers);
+  // Appends the floor grid.
+  void append(std::vector<XrCompositionLayerBaseHeader*>& layers);
   void uploadFloor(XrEyeUpload& upload);
   // The laser ray of the right aim pose: a thin quad from the controller to
   // where the ray meets the panel's plane (2 m long when it misses), turned
@@ -62,13 +77,10 @@ class XrRoomLayers {
   void appendLaser(XrEyeUpload& upload, const XrHandPose& rightAim, const glm::dmat4& T_local_flat,
                    const glm::dvec3& headLocal, std::vector<XrCompositionLayerBaseHeader*>& layers);
 
-  static constexpr int kMiniaturePixels = 256;
-
  private:
   const XrProgram& program_;
-  XrQuadLayer floor_, miniature_, laser_;
+  XrQuadLayer floor_, laser_;
   bool floorUploaded_ = false;
-  bool miniatureVisible_ = true;
 };
 
 }  // namespace thinvol::app

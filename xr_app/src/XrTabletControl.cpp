@@ -31,7 +31,7 @@ XrTabletControl::XrTabletControl(XrTabletTargets targets, const Volume& volume)
   s.back = float(t_.settings.back);
   s.lengthMax = float(
       std::max({10.0 * volume.minSpacing(), 2.0 * t_.settings.front, 2.0 * t_.settings.back}));
-  s.context = true;  // the miniature is shown
+  s.context = t_.loop.miniatureVisible();  // the miniature is shown (--no-miniature: hidden)
   s.brushSizeUnit = "deg";
   s.brushSizeMin = 0.5f;
   s.brushSizeMax = 45.0f;
@@ -92,7 +92,7 @@ Result<void> XrTabletControl::frame(XrTablet& tablet, double frameMs, double dt)
     }
   }
   if (s.context != contextBefore) {
-    t_.room.setMiniatureVisible(s.context);
+    t_.loop.setMiniatureVisible(s.context);
     if (t_.verbose) std::fprintf(stderr, "xr: tablet miniature %s\n", s.context ? "on" : "off");
   }
   if (a.lengthsChanged) TV_TRY(applyLengths());

@@ -93,7 +93,8 @@ struct Miniature {
 };
 
 // Is T a similarity without reflection (orthogonal columns of one length
-// > 0, positive determinant, last row 0 0 0 1; relative tolerance 1e-6)?
+// > 0, positive determinant, relative tolerance 1e-6; last row 0 0 0 1
+// within 1e-9)?
 bool isSimilarity(const glm::dmat4& T);
 
 // The pedestal's colour (opaque) on a face of unit outward normal n (volume
