@@ -59,6 +59,16 @@ void Renderer::setMiniatureUniforms(const Frame& frame) {
   // The classical view at the views mapped into volume coordinates: the same
   // pixel rays, so its pixels line up with the thin layer's.
   Frame mini{FrameKind::Classical, {}, m.params, frame.multiview};
+  // Both passes read the volume's one pre-integration table: a miniature
+  // whose table would differ from the thin view's marches without one.
+  const auto preintegrated = [](const RenderParams& p) {
+    return p.mode == RenderMode::Dvr && p.preintegrated;
+  };
+  const RenderParams& tp = frame.params;
+  if (preintegrated(tp) && preintegrated(mini.params) &&
+      (tp.tfMin != mini.params.tfMin || tp.tfMax != mini.params.tfMax ||
+       tp.opacityScale != mini.params.opacityScale || tp.stepVoxels != mini.params.stepVoxels))
+    mini.params.preintegrated = false;
   for (const Camera& c : frame.views) mini.views.push_back(c.transformed(volumeFromWorld));
   setClassicalUniforms(mini);
 

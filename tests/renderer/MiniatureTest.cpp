@@ -217,6 +217,33 @@ TEST_F(MiniatureTest, BesideThePanelEqualsThinPlusClassicalAtTheTransformedCamer
   EXPECT_GT(compareImages(got, thin).rmse, 1.0);
 }
 
+// The two passes share one pre-integration table: with different windows
+// the thin view keeps its table and the miniature marches without one.
+TEST_F(MiniatureTest, PreintegratedThinViewKeepsItsTable) {
+  Miniature m = miniature(beside());
+  m.params.preintegrated = true;
+  m.params.tfMax = 0.5 * (params_.tfMin + params_.tfMax);
+  const RenderParams thinParams = thinParams_;
+  thinParams_ = params_;
+  thinParams_.tfMin = 0.0;  // the whole sheet
+  thinParams_.preintegrated = true;
+  const ImageRGBA thin = thinAlone();
+  RenderParams plain = m.params;
+  plain.preintegrated = false;
+  const ImageRGBA mini =
+      *renderer_->renderClassical(cam_.transformed(glm::inverse(m.worldFromVolume)), plain);
+  const ImageRGBA got = withMiniature(m);
+  thinParams_ = thinParams;
+  ImageRGBA sum(cam_.width, cam_.height);
+  for (std::size_t k = 0; k < sum.pixels.size(); ++k)
+    sum.pixels[k] = thin.pixels[k] + mini.pixels[k];
+  EXPECT_GT(countCovered(mini), 20);
+  EXPECT_GT(countCovered(thin), int(0.1 * thin.pixels.size()));
+  const ImageDiff d = compareImages(got, sum);
+  std::printf("  pre-integrated thin + miniature: rmse %.4f max %.3f\n", d.rmse, d.maxAbs);
+  EXPECT_LE(d.rmse, 1.0);
+}
+
 TEST_F(MiniatureTest, BehindThePanelVersusInFrontOfIt) {
   ImageRGBA results[2];
   const ImageRGBA thin = thinAlone();

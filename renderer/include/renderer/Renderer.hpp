@@ -85,7 +85,11 @@ struct Miniature {
   // M_flat's, mm, for a thin frame). A similarity: rotation, translation,
   // uniform scale (BadInput otherwise).
   glm::dmat4 worldFromVolume{1.0};
-  RenderParams params;  // the classical view's (mode, TF, crop, drawSurface, wireframe)
+  // The classical view's (mode, TF, crop, drawSurface, wireframe). Both
+  // passes share the volume's one pre-integration table: a pre-integrated
+  // miniature whose table would differ from a pre-integrated thin view's is
+  // marched without pre-integration.
+  RenderParams params;
   std::optional<Box> pedestal =
       std::nullopt;     // an opaque box in volume coordinates, drawn lit grey
   bool outline = true;  // the edges of the (crop) box, thin lines
