@@ -28,6 +28,7 @@ layout(set = 0, binding = 2, std140) uniform CompositeParams {
   vec4 outlineColor;     // premultiplied
   ivec4 flags;           // crop on, pedestal on, outline on, -
   vec4 plane;            // x: z of M_flat's plane in the frame
+  vec4 miniArea;         // pixels x0, y0, x1, y1: where the miniature layer was written
 } C;
 
 layout(location = 0) out vec4 outColor;  // premultiplied rgba
@@ -86,7 +87,10 @@ void main() {
 
   ivec3 texel = ivec3(gl_FragCoord.xy, viewIndex());
   vec4 thin = texelFetch(thinLayer, texel, 0);
-  vec4 mini = texelFetch(miniLayer, texel, 0);
+  // The classical pass wrote only the box's rectangle on screen.
+  bool inArea = all(greaterThanEqual(gl_FragCoord.xy, C.miniArea.xy)) &&
+                all(lessThan(gl_FragCoord.xy, C.miniArea.zw));
+  vec4 mini = inArea ? texelFetch(miniLayer, texel, 0) : vec4(0.0);
 
   // Up to four pieces: t and premultiplied colour, kept in insertion order
   // on ties (the outline before the volume it frames).

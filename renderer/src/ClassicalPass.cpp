@@ -347,7 +347,8 @@ Result<void> ClassicalPass::ensureFramebuffers(const OffscreenTarget& target, bo
 }
 
 Result<void> ClassicalPass::record(VkCommandBuffer cmd, const OffscreenTarget& target,
-                                   const ShellGeometry* shell, bool multiview) {
+                                   const ShellGeometry* shell, bool multiview,
+                                   const VkRect2D* area) {
   multiview = multiview && target.layers() > 1 && multiviewGeometry_;
   TV_TRY(ensureFramebuffers(target, multiview));
   VkPipeline surface = surfacePipeline(multiview);
@@ -363,7 +364,9 @@ Result<void> ClassicalPass::record(VkCommandBuffer cmd, const OffscreenTarget& t
     VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     begin.renderPass = renderPasses_[multiview ? 1 : 0].get();
     begin.framebuffer = framebuffers_[std::size_t(pass)].get();
-    begin.renderArea = {{0, 0}, {std::uint32_t(target.width()), std::uint32_t(target.height())}};
+    begin.renderArea =
+        area ? *area
+             : VkRect2D{{0, 0}, {std::uint32_t(target.width()), std::uint32_t(target.height())}};
     begin.clearValueCount = std::uint32_t(clear.size());
     begin.pClearValues = clear.data();
     vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);

@@ -315,7 +315,11 @@ Result<void> Renderer::recordPasses(VkCommandBuffer cmd, const Frame& frame, boo
   }
   // The thin view and the miniature into their layers, then both into the target.
   thin_->record(cmd, *thinLayer_, *shell_, multiview);
-  TV_TRY(classical_->record(cmd, *miniLayer_, &*shell_, multiview));
+  // Only the box's rectangle on screen (at least one pixel: the pass also
+  // leaves the layer in the layout the composite's barrier expects).
+  VkRect2D area = miniatureArea_;
+  if (area.extent.width == 0) area = {{0, 0}, {1, 1}};
+  TV_TRY(classical_->record(cmd, *miniLayer_, &*shell_, multiview, &area));
   composite_->record(cmd, *target_, *thinLayer_, *miniLayer_, multiview);
   return {};
 }

@@ -1,6 +1,9 @@
 // Renderer's world-in-miniature (Frame::miniature): the per-size layers, the
 // uniforms of the miniature's classical view and of the composite pass.
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -53,6 +56,57 @@ Result<void> Renderer::ensureMiniatureLayers(const Frame& frame) {
   return {};
 }
 
+VkRect2D Renderer::miniatureArea(const Frame& frame) const {
+  const Miniature& m = *frame.miniature;
+  const int W = frame.views.front().width, H = frame.views.front().height;
+  const VkRect2D whole{{0, 0}, {std::uint32_t(W), std::uint32_t(H)}};
+  // The pixels whose centres' rays can meet the volume box (and the crop
+  // box): the bounds of the projected corners, one pixel wider, over all
+  // views. A corner at or behind an eye: the whole image.
+  const glm::dmat3 physicalFromIndex = glm::inverse(indexFromPhysical_);
+  std::vector<std::array<glm::dvec3, 8>> boxes(1);
+  for (int k = 0; k < 8; ++k) {
+    const glm::dvec3 idx((k & 1) ? dims_.x - 1 : 0, (k & 2) ? dims_.y - 1 : 0,
+                         (k & 4) ? dims_.z - 1 : 0);
+    boxes[0][std::size_t(k)] = origin_ + physicalFromIndex * idx;
+  }
+  if (m.params.crop) {
+    boxes.emplace_back();
+    for (int k = 0; k < 8; ++k)
+      boxes[1][std::size_t(k)] = glm::dvec3((k & 1) ? m.params.crop->hi.x : m.params.crop->lo.x,
+                                            (k & 2) ? m.params.crop->hi.y : m.params.crop->lo.y,
+                                            (k & 4) ? m.params.crop->hi.z : m.params.crop->lo.z);
+  }
+  double x0 = W, y0 = H, x1 = 0.0, y1 = 0.0;  // the union over views
+  for (const Camera& c : frame.views) {
+    double vx0 = -1.0, vy0 = -1.0, vx1 = W + 1.0, vy1 = H + 1.0;  // the intersection over boxes
+    for (const auto& box : boxes) {
+      glm::dvec2 lo(1e300), hi(-1e300);
+      for (const glm::dvec3& p : box) {
+        const glm::dvec2 q = c.project(glm::dvec3(m.worldFromVolume * glm::dvec4(p, 1.0)));
+        if (!std::isfinite(q.x) || !std::isfinite(q.y)) return whole;
+        lo = glm::min(lo, q);
+        hi = glm::max(hi, q);
+      }
+      vx0 = std::max(vx0, lo.x);
+      vy0 = std::max(vy0, lo.y);
+      vx1 = std::min(vx1, hi.x);
+      vy1 = std::min(vy1, hi.y);
+    }
+    if (vx1 < vx0 || vy1 < vy0) continue;  // not in this view
+    x0 = std::min(x0, vx0);
+    y0 = std::min(y0, vy0);
+    x1 = std::max(x1, vx1);
+    y1 = std::max(y1, vy1);
+  }
+  const int ix0 = std::clamp(int(std::floor(x0)) - 1, 0, W);
+  const int iy0 = std::clamp(int(std::floor(y0)) - 1, 0, H);
+  const int ix1 = std::clamp(int(std::ceil(x1)) + 1, 0, W);
+  const int iy1 = std::clamp(int(std::ceil(y1)) + 1, 0, H);
+  if (ix1 <= ix0 || iy1 <= iy0) return VkRect2D{{0, 0}, {0, 0}};  // off screen
+  return VkRect2D{{ix0, iy0}, {std::uint32_t(ix1 - ix0), std::uint32_t(iy1 - iy0)}};
+}
+
 void Renderer::setMiniatureUniforms(const Frame& frame) {
   const Miniature& m = *frame.miniature;
   const glm::dmat4 volumeFromWorld = glm::inverse(m.worldFromVolume);
@@ -101,6 +155,12 @@ void Renderer::setMiniatureUniforms(const Frame& frame) {
   u.outlineColor = kMiniatureOutlineColor;
   u.flags = glm::ivec4(m.params.crop ? 1 : 0, m.pedestal ? 1 : 0, m.outline ? 1 : 0, 0);
   u.plane = glm::vec4(float(-flatOrigin.z), 0.0f, 0.0f, 0.0f);
+  miniatureArea_ = miniatureArea(frame);
+  const VkRect2D& a = miniatureArea_;
+  u.miniArea = a.extent.width == 0 ? glm::vec4(0.0f)
+                                   : glm::vec4(float(a.offset.x), float(a.offset.y),
+                                               float(a.offset.x + std::int32_t(a.extent.width)),
+                                               float(a.offset.y + std::int32_t(a.extent.height)));
   composite_->setUniforms(u);
   ViewsUniforms v{};
   for (std::size_t i = 0; i < frame.views.size(); ++i)

@@ -244,6 +244,24 @@ TEST_F(MiniatureTest, PreintegratedThinViewKeepsItsTable) {
   EXPECT_LE(d.rmse, 1.0);
 }
 
+// The classical pass writes only the box's rectangle on screen: off screen
+// nothing of it, around the eye (corners behind it) the whole image.
+TEST_F(MiniatureTest, OffScreenAndAroundTheEye) {
+  const ImageRGBA thin = thinAlone();
+  const Miniature off = miniature(placement(at(6.0, -1.2, 0.0), 0.6 * h_, tilt()));
+  EXPECT_EQ(compareImages(withMiniature(off), thin).maxAbs, 0.0);
+  // The eye inside the box, the panel beyond it.
+  const Miniature around =
+      miniature(placement(cam_.eye - glm::dvec3(0.0, 0.0, 0.3 * h_), 2.0 * h_, glm::dmat4(1.0)));
+  const ImageRGBA mini = miniAlone(around), got = withMiniature(around);
+  EXPECT_GT(countCovered(mini), int(0.3 * mini.pixels.size()));
+  const ImageDiff d = compareImages(got, cpuComposite(cam_, ph_->volume, around, thin, mini));
+  std::printf("  around the eye: miniature %d pixels, vs the CPU composite rmse %.4f\n",
+              countCovered(mini), d.rmse);
+  EXPECT_LE(d.rmse, 1.0);
+  EXPECT_GT(compareImages(got, thin).rmse, 1.0);
+}
+
 TEST_F(MiniatureTest, BehindThePanelVersusInFrontOfIt) {
   ImageRGBA results[2];
   const ImageRGBA thin = thinAlone();

@@ -41,8 +41,11 @@ class ClassicalPass {
   void setViews(const ViewsUniforms& v);
   // Records the pass for the target's views (one per layer; shell null or
   // drawSurface off: no M_curv), multiview or one render pass per layer.
+  // area (null: the whole target): only these pixels are written (the
+  // render area and scissor; the miniature's box on screen), the rest of
+  // the target is undefined.
   Result<void> record(VkCommandBuffer cmd, const OffscreenTarget& target,
-                      const ShellGeometry* shell, bool multiview);
+                      const ShellGeometry* shell, bool multiview, const VkRect2D* area = nullptr);
 
  private:
   const Device& device_;

@@ -225,6 +225,9 @@ class Renderer {
   // The miniature's classical uniforms (views in volume coordinates) and the
   // composite's.
   void setMiniatureUniforms(const Frame& frame);
+  // The pixels the miniature's classical pass writes (empty: none on screen).
+  VkRect2D miniatureArea(const Frame& frame) const;
+  VkRect2D miniatureArea_{};
   Result<void> recordPasses(VkCommandBuffer cmd, const Frame& frame, bool multiview);
   double readTimestamps() const;
 
