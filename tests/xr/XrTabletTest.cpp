@@ -185,8 +185,9 @@ TEST_F(XrTablet, AimAndTriggerClickThePanelsWidgets) {
   EXPECT_EQ(r.err.find("xr: painting"), std::string::npos) << r.err;
 
   const json v = readJson(run.cap / "views.json");
-  // Projection, floor, laser and tablet: the miniature is off.
+  // Projection, floor, laser and tablet; the miniature (in the eyes) is off.
   EXPECT_EQ(v.at("layers").get<int>(), 4);
+  EXPECT_FALSE(v.at("miniature").at("visible").get<bool>());
   EXPECT_EQ(v.at("tool").at("tool").get<std::string>(), "both");
   EXPECT_EQ(v.at("tool").at("sign").get<int>(), -1);
   // The ray the app saw hits the tablet where the script aimed.
