@@ -260,12 +260,7 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
   FrameStats stats;
   stats.reused = lastFrame_ && *lastFrame_ == frame && lastVolumeGeneration_ == volumeGeneration_ &&
                  lastShellGeneration_ == shellGeneration_;
-  if (stats.reused) {
-    stats.gpuMs = 0.0;
-    if (outputs.empty() && sync.waitSemaphores.empty() && sync.signalSemaphores.empty() &&
-        !sync.fence)
-      return stats;  // nothing to submit at all
-  } else {
+  if (!stats.reused) {
     lastFrame_.reset();  // until this one is rendered
     haveImage_ = false;
     if (frame.kind == FrameKind::Thin)
@@ -273,6 +268,17 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
     else
       setClassicalUniforms(frame);
     if (frame.miniature) setMiniatureUniforms(frame);
+  }
+  if (frame.miniature && miniatureArea_.extent.width > 0) {
+    const VkRect2D& a = miniatureArea_;
+    stats.miniatureArea = glm::ivec4(a.offset.x, a.offset.y, a.offset.x + int(a.extent.width),
+                                     a.offset.y + int(a.extent.height));
+  }
+  if (stats.reused) {
+    stats.gpuMs = 0.0;
+    if (outputs.empty() && sync.waitSemaphores.empty() && sync.signalSemaphores.empty() &&
+        !sync.fence)
+      return stats;  // nothing to submit at all
   }
 
   const bool multiview = frame.multiview && frame.views.size() > 1;

@@ -13,6 +13,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "MiniatureReference.hpp"
 #include "RendererTestUtil.hpp"
 #include "TestPhantoms.hpp"
 #include "renderer/Renderer.hpp"
@@ -21,7 +22,7 @@
 namespace thinvol::gpu {
 namespace {
 
-constexpr double kFar = 1e300;
+using namespace minitest;
 
 RenderParams dvrParams(const Phantom& ph) {
   RenderParams p;
@@ -30,89 +31,6 @@ RenderParams dvrParams(const Phantom& ph) {
   p.tfMax = ph.meta.tfMax;
   p.iso = ph.meta.iso;
   return p;
-}
-
-// Slab test of o + t d against [lo, hi]: entry t0 (> 0 required), the entry axis.
-bool slab(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& lo, const glm::dvec3& hi,
-          double& t0, int& axis) {
-  t0 = -kFar;
-  double t1 = kFar;
-  axis = -1;
-  for (int a = 0; a < 3; ++a) {
-    if (std::abs(d[a]) < 1e-30) {
-      if (o[a] < lo[a] || o[a] > hi[a]) return false;
-      continue;
-    }
-    const double ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
-    if (std::min(ta, tb) > t0) {
-      t0 = std::min(ta, tb);
-      axis = a;
-    }
-    t1 = std::min(t1, std::max(ta, tb));
-  }
-  return t1 > std::max(t0, 0.0);
-}
-
-glm::vec4 over(const glm::vec4& front, const glm::vec4& back) {
-  return front + (1.0f - front.a) * back;
-}
-
-// What one pixel's ray meets, in double on the CPU.
-struct PixelPieces {
-  double tPanel = kFar, tBox = kFar, tPedestal = kFar;
-  bool pedestal = false;
-  glm::dvec3 pedestalNormal{0.0};
-};
-
-PixelPieces pieces(const Camera& cam, int i, int j, const Volume& v, const Miniature& m) {
-  PixelPieces p;
-  const Ray r = cam.pixelRay(i, j);
-  if (std::abs(r.direction.z) > 1e-30) p.tPanel = std::max(0.0, -r.origin.z / r.direction.z);
-  const glm::dmat4 inv = glm::inverse(m.worldFromVolume);
-  const glm::dvec3 oV(inv * glm::dvec4(r.origin, 1.0)), dV(glm::dmat3(inv) * r.direction);
-  const glm::dmat3 indexFromPhysical = glm::inverse(v.indexToPhysicalLinear());
-  const glm::dvec3 oI = indexFromPhysical * (oV - v.origin()), dI = indexFromPhysical * dV;
-  double t0;
-  int axis;
-  if (slab(oI, dI, glm::dvec3(0.0), glm::dvec3(v.dims() - 1), t0, axis)) p.tBox = std::max(t0, 0.0);
-  if (m.pedestal && slab(oV, dV, m.pedestal->lo, m.pedestal->hi, t0, axis) && axis >= 0 &&
-      t0 > 0.0) {
-    p.pedestal = true;
-    p.tPedestal = t0;
-    p.pedestalNormal[axis] = dV[axis] > 0.0 ? -1.0 : 1.0;
-  }
-  return p;
-}
-
-// The composite on the CPU from the two separate renders (no outline).
-ImageRGBA cpuComposite(const Camera& cam, const Volume& v, const Miniature& m,
-                       const ImageRGBA& thin, const ImageRGBA& mini) {
-  ImageRGBA out(cam.width, cam.height);
-  for (int j = 0; j < cam.height; ++j)
-    for (int i = 0; i < cam.width; ++i) {
-      const PixelPieces p = pieces(cam, i, j, v, m);
-      std::vector<std::pair<double, glm::vec4>> items;
-      if (thin.at(i, j).a > 0.0f) items.push_back({p.tPanel, thin.at(i, j)});
-      if (mini.at(i, j).a > 0.0f) items.push_back({p.tBox, mini.at(i, j)});
-      if (p.pedestal)
-        items.push_back({p.tPedestal, glm::vec4(glm::vec3(pedestalColor(p.pedestalNormal)), 1.0f)});
-      std::stable_sort(items.begin(), items.end(),
-                       [](const auto& a, const auto& b) { return a.first < b.first; });
-      glm::vec4 acc(0.0f);
-      for (const auto& it : items) acc = over(acc, it.second);
-      out.at(i, j) = acc;
-    }
-  return out;
-}
-
-double maxAbs(const glm::vec4& a, const glm::vec4& b) {
-  const glm::vec4 d = glm::abs(a - b);
-  return 255.0 * double(std::max(std::max(d.r, d.g), std::max(d.b, d.a)));
-}
-
-int countCovered(const ImageRGBA& img) {
-  return int(std::count_if(img.pixels.begin(), img.pixels.end(),
-                           [](const glm::vec4& c) { return c.a > 0.0f; }));
 }
 
 class MiniatureTest : public test::ValidatedRendererTest {
@@ -374,6 +292,99 @@ TEST_F(MiniatureTest, OutlineDrawsTheBoxEdgesOnly) {
   EXPECT_GT(outline, 40);
   EXPECT_EQ(changed, outline) << "only outline pixels change";
   EXPECT_LT(outline, int(0.1 * lined.pixels.size())) << "thin lines";
+}
+
+// A cropped miniature: the crop's box test (the volume box ∩ the crop box),
+// its place in the depth order (the crop's entry, not the volume box's),
+// the crop box's outline and the rectangle the classical pass writes.
+TEST_F(MiniatureTest, CropBoxCutsOrdersAndOutlinesTheMiniature) {
+  // No rotation: the volume's z is the world's, towards the eye. The box
+  // straddles the panel's plane over the panel's lower edge on screen; the
+  // crop keeps a part of the volume below the plane (farther than the
+  // panel) while the volume box's own entry is above it (nearer).
+  const Volume& v = ph_->volume;
+  const glm::dvec3 a = v.indexToPhysical(glm::dvec3(0.0)),
+                   b = v.indexToPhysical(glm::dvec3(v.dims() - 1));
+  const glm::dvec3 lo = glm::min(a, b), hi = glm::max(a, b), e = hi - lo;
+  Miniature m = miniature(placement(at(-0.8, -0.5, 0.0), 0.8 * h_, glm::dmat4(1.0)));
+  const Miniature uncropped = m;
+  m.params.crop = Box{{lo.x + 0.1 * e.x, lo.y + 0.15 * e.y, lo.z},
+                      {lo.x + 0.8 * e.x, hi.y - 0.05 * e.y, lo.z + 0.4 * e.z}};
+  const ImageRGBA thin = thinAlone(), mini = miniAlone(m), whole = miniAlone(uncropped);
+  Frame f{FrameKind::Thin, {cam_}, thinParams_};
+  f.miniature = m;
+  FrameStats st;
+  auto r = renderer_->renderViews(f, &st);
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  const ImageRGBA got = (*r)[0];
+  EXPECT_LT(countCovered(mini), countCovered(whole)) << "the crop cuts the classical view";
+
+  // The depth order: where the panel and the cropped miniature overlap the
+  // panel is in front, although the uncropped box is entered before it.
+  int overlap = 0, boxInFront = 0, bad = 0;
+  for (int j = 0; j < cam_.height; ++j)
+    for (int i = 0; i < cam_.width; ++i) {
+      const glm::vec4 t = thin.at(i, j), c = mini.at(i, j);
+      if (t.a <= 0.0f || c.a <= 0.0f) continue;
+      ++overlap;
+      const PixelPieces p = pieces(cam_, i, j, v, m), q = pieces(cam_, i, j, v, uncropped);
+      ASSERT_LT(p.tPanel, p.tBox) << "the crop lies below the panel's plane";
+      boxInFront += q.tBox < q.tPanel;
+      bad += maxAbs(got.at(i, j), over(t, c)) > 1.0;
+    }
+  std::printf(
+      "  cropped: %d of %d pixels (uncropped %d), %d over the panel (%d with the box "
+      "entered before it), %d off by > 1/255\n",
+      countCovered(mini), int(mini.pixels.size()), countCovered(whole), overlap, boxInFront, bad);
+  EXPECT_GE(overlap, 30);
+  EXPECT_GT(boxInFront, int(0.9 * overlap));
+  EXPECT_EQ(bad, 0);
+  const ImageDiff all = compareImages(got, cpuComposite(cam_, v, m, thin, mini));
+  std::printf("  cropped vs the CPU composite: rmse %.4f\n", all.rmse);
+  EXPECT_LE(all.rmse, 1.0);
+
+  // The rectangle: the bounds of the pixels whose rays meet box ∩ crop,
+  // within the one pixel of margin (and one of rounding) of the projection.
+  glm::ivec4 want(cam_.width, cam_.height, 0, 0);
+  for (int j = 0; j < cam_.height; ++j)
+    for (int i = 0; i < cam_.width; ++i)
+      if (pieces(cam_, i, j, v, m).tBox < kFar || mini.at(i, j).a > 0.0f)
+        want = glm::ivec4(std::min(want.x, i), std::min(want.y, j), std::max(want.z, i + 1),
+                          std::max(want.w, j + 1));
+  const glm::ivec4 area = st.miniatureArea;
+  std::printf("  miniature area [%d, %d) x [%d, %d), the pixels hit [%d, %d) x [%d, %d)\n", area.x,
+              area.z, area.y, area.w, want.x, want.z, want.y, want.w);
+  EXPECT_LE(area.x, want.x);
+  EXPECT_LE(area.y, want.y);
+  EXPECT_GE(area.z, want.z);
+  EXPECT_GE(area.w, want.w);
+  EXPECT_LE(want.x - area.x, 3);
+  EXPECT_LE(want.y - area.y, 3);
+  EXPECT_LE(area.z - want.z, 3);
+  EXPECT_LE(area.w - want.w, 3);
+
+  // The outline frames the crop box: against the CPU's, away from the
+  // threshold (float and double distances differ there).
+  m.outline = true;
+  const ImageRGBA lined = withMiniature(m), want2 = cpuComposite(cam_, v, m, thin, mini);
+  int edge = 0, compared = 0, wrong = 0;
+  double sum2 = 0.0;
+  for (int j = 0; j < cam_.height; ++j)
+    for (int i = 0; i < cam_.width; ++i) {
+      const double px = pieces(cam_, i, j, v, m).outlinePx;
+      if (std::abs(px - 0.75) < 0.2) continue;
+      edge += px < 0.75;
+      ++compared;
+      const double d = maxAbs(lined.at(i, j), want2.at(i, j));
+      sum2 += d * d;
+      wrong += d > 1.0;
+    }
+  std::printf("  outline: %d pixels on the crop box's edges, %d of %d compared off by > 1/255\n",
+              edge, wrong, compared);
+  EXPECT_GT(edge, 40);
+  EXPECT_GT(compared, int(0.9 * lined.pixels.size()));
+  EXPECT_LE(std::sqrt(sum2 / compared), 1.0);
+  EXPECT_LE(wrong, compared / 200);
 }
 
 TEST_F(MiniatureTest, StereoMultiviewEqualsSingleViews) {

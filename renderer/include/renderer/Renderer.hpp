@@ -131,6 +131,10 @@ struct FrameStats {
   // 0 when reused, negative without timestamps. Multiview vs two-pass: the
   // same frame with multiview true / false.
   double gpuMs = -1.0;
+  // A frame with a miniature: the pixels its classical pass wrote (x0, y0,
+  // x1, y1, x1 and y1 excluded; all 0 when none is on screen): the bounds
+  // of the (cropped) volume box on screen, one pixel wider, over the views.
+  glm::ivec4 miniatureArea{0};
 };
 
 class Renderer {
