@@ -29,6 +29,7 @@ layout(set = 0, binding = 2, std140) uniform CompositeParams {
   ivec4 flags;           // crop on, pedestal on, outline on, -
   vec4 plane;            // x: z of M_flat's plane in the frame
   vec4 miniArea;         // pixels x0, y0, x1, y1: where the miniature layer was written
+  vec4 screenArea;       // pixels x0, y0, x1, y1: where any piece but the panel can be
 } C;
 
 layout(location = 0) out vec4 outColor;  // premultiplied rgba
@@ -87,6 +88,13 @@ void main() {
 
   ivec3 texel = ivec3(gl_FragCoord.xy, viewIndex());
   vec4 thin = texelFetch(thinLayer, texel, 0);
+  // Outside the rectangle of the box, the outline and the pedestal on
+  // screen: the panel alone (what the composite of it alone gives).
+  if (any(lessThan(gl_FragCoord.xy, C.screenArea.xy)) ||
+      any(greaterThanEqual(gl_FragCoord.xy, C.screenArea.zw))) {
+    outColor = clamp(thin, vec4(0.0), vec4(1.0));
+    return;
+  }
   // The classical pass wrote only the box's rectangle on screen.
   bool inArea = all(greaterThanEqual(gl_FragCoord.xy, C.miniArea.xy)) &&
                 all(lessThan(gl_FragCoord.xy, C.miniArea.zw));

@@ -35,8 +35,9 @@ struct CompositeUniforms {
   glm::ivec4 flags;         // crop on, pedestal on, outline on, -
   glm::vec4 plane;          // x: z of M_flat's plane in the frame
   glm::vec4 miniArea;       // pixels x0, y0, x1, y1: where the miniature layer was written
+  glm::vec4 screenArea;     // pixels x0, y0, x1, y1: outside, the thin layer alone
 };
-static_assert(sizeof(CompositeUniforms) == 2 * 64 + 12 * 16);
+static_assert(sizeof(CompositeUniforms) == 2 * 64 + 13 * 16);
 
 class CompositePass {
  public:

@@ -269,6 +269,7 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
       setClassicalUniforms(frame);
     if (frame.miniature) setMiniatureUniforms(frame);
   }
+  stats.miniatureComposited = frame.miniature && miniatureScreen_.extent.width > 0;
   if (frame.miniature && miniatureArea_.extent.width > 0) {
     const VkRect2D& a = miniatureArea_;
     stats.miniatureArea = glm::ivec4(a.offset.x, a.offset.y, a.offset.x + int(a.extent.width),
@@ -315,7 +316,8 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
 Result<void> Renderer::recordPasses(VkCommandBuffer cmd, const Frame& frame, bool multiview) {
   if (frame.kind == FrameKind::Classical)
     return classical_->record(cmd, *target_, shell_ ? &*shell_ : nullptr, multiview);
-  if (!frame.miniature) {
+  if (!frame.miniature || miniatureScreen_.extent.width == 0) {
+    // No miniature, or none of it on screen: the thin view straight into the target.
     thin_->record(cmd, *target_, *shell_, multiview);
     return {};
   }

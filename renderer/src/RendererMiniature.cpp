@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <span>
 #include <vector>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -56,31 +57,46 @@ Result<void> Renderer::ensureMiniatureLayers(const Frame& frame) {
   return {};
 }
 
-VkRect2D Renderer::miniatureArea(const Frame& frame) const {
+namespace {
+
+using Corners = std::array<glm::dvec3, 8>;
+
+Corners boxCorners(const glm::dvec3& lo, const glm::dvec3& hi) {
+  Corners c;
+  for (int k = 0; k < 8; ++k)
+    c[std::size_t(k)] =
+        glm::dvec3((k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z);
+  return c;
+}
+
+VkRect2D unite(const VkRect2D& a, const VkRect2D& b) {
+  if (a.extent.width == 0) return b;
+  if (b.extent.width == 0) return a;
+  const int x0 = std::min(a.offset.x, b.offset.x), y0 = std::min(a.offset.y, b.offset.y);
+  const int x1 = std::max(a.offset.x + int(a.extent.width), b.offset.x + int(b.extent.width));
+  const int y1 = std::max(a.offset.y + int(a.extent.height), b.offset.y + int(b.extent.height));
+  return VkRect2D{{x0, y0}, {std::uint32_t(x1 - x0), std::uint32_t(y1 - y0)}};
+}
+
+glm::vec4 rectUniform(const VkRect2D& a) {
+  return a.extent.width == 0 ? glm::vec4(0.0f)
+                             : glm::vec4(float(a.offset.x), float(a.offset.y),
+                                         float(a.offset.x + std::int32_t(a.extent.width)),
+                                         float(a.offset.y + std::int32_t(a.extent.height)));
+}
+
+// The pixels whose centres' rays can meet every one of the boxes (corners
+// in volume coordinates, placed by the miniature) in some view: the union
+// over views of the intersection over boxes of the bounds of the projected
+// corners, one pixel wider. A corner at or behind an eye: the whole image.
+VkRect2D screenArea(const Frame& frame, std::span<const Corners> boxes) {
   const Miniature& m = *frame.miniature;
   const int W = frame.views.front().width, H = frame.views.front().height;
   const VkRect2D whole{{0, 0}, {std::uint32_t(W), std::uint32_t(H)}};
-  // The pixels whose centres' rays can meet the volume box (and the crop
-  // box): the bounds of the projected corners, one pixel wider, over all
-  // views. A corner at or behind an eye: the whole image.
-  const glm::dmat3 physicalFromIndex = glm::inverse(indexFromPhysical_);
-  std::vector<std::array<glm::dvec3, 8>> boxes(1);
-  for (int k = 0; k < 8; ++k) {
-    const glm::dvec3 idx((k & 1) ? dims_.x - 1 : 0, (k & 2) ? dims_.y - 1 : 0,
-                         (k & 4) ? dims_.z - 1 : 0);
-    boxes[0][std::size_t(k)] = origin_ + physicalFromIndex * idx;
-  }
-  if (m.params.crop) {
-    boxes.emplace_back();
-    for (int k = 0; k < 8; ++k)
-      boxes[1][std::size_t(k)] = glm::dvec3((k & 1) ? m.params.crop->hi.x : m.params.crop->lo.x,
-                                            (k & 2) ? m.params.crop->hi.y : m.params.crop->lo.y,
-                                            (k & 4) ? m.params.crop->hi.z : m.params.crop->lo.z);
-  }
   double x0 = W, y0 = H, x1 = 0.0, y1 = 0.0;  // the union over views
   for (const Camera& c : frame.views) {
     double vx0 = -1.0, vy0 = -1.0, vx1 = W + 1.0, vy1 = H + 1.0;  // the intersection over boxes
-    for (const auto& box : boxes) {
+    for (const Corners& box : boxes) {
       glm::dvec2 lo(1e300), hi(-1e300);
       for (const glm::dvec3& p : box) {
         const glm::dvec2 q = c.project(glm::dvec3(m.worldFromVolume * glm::dvec4(p, 1.0)));
@@ -105,6 +121,31 @@ VkRect2D Renderer::miniatureArea(const Frame& frame) const {
   const int iy1 = std::clamp(int(std::ceil(y1)) + 1, 0, H);
   if (ix1 <= ix0 || iy1 <= iy0) return VkRect2D{{0, 0}, {0, 0}};  // off screen
   return VkRect2D{{ix0, iy0}, {std::uint32_t(ix1 - ix0), std::uint32_t(iy1 - iy0)}};
+}
+
+}  // namespace
+
+void Renderer::setMiniatureAreas(const Frame& frame) {
+  const Miniature& m = *frame.miniature;
+  const glm::dmat3 physicalFromIndex = glm::inverse(indexFromPhysical_);
+  std::vector<Corners> boxes(1);
+  for (int k = 0; k < 8; ++k) {
+    const glm::dvec3 idx((k & 1) ? dims_.x - 1 : 0, (k & 2) ? dims_.y - 1 : 0,
+                         (k & 4) ? dims_.z - 1 : 0);
+    boxes[0][std::size_t(k)] = origin_ + physicalFromIndex * idx;
+  }
+  if (m.params.crop) boxes.push_back(boxCorners(m.params.crop->lo, m.params.crop->hi));
+  // The classical pass: the volume box (and the crop box).
+  miniatureArea_ = screenArea(frame, boxes);
+  // The composite: that, the outline (it frames the crop box, which may
+  // reach out of the volume box) and the pedestal.
+  miniatureScreen_ = miniatureArea_;
+  if (m.params.crop && m.outline)
+    miniatureScreen_ = unite(miniatureScreen_, screenArea(frame, {&boxes[1], 1}));
+  if (m.pedestal) {
+    const Corners p = boxCorners(m.pedestal->lo, m.pedestal->hi);
+    miniatureScreen_ = unite(miniatureScreen_, screenArea(frame, {&p, 1}));
+  }
 }
 
 void Renderer::setMiniatureUniforms(const Frame& frame) {
@@ -155,12 +196,9 @@ void Renderer::setMiniatureUniforms(const Frame& frame) {
   u.outlineColor = kMiniatureOutlineColor;
   u.flags = glm::ivec4(m.params.crop ? 1 : 0, m.pedestal ? 1 : 0, m.outline ? 1 : 0, 0);
   u.plane = glm::vec4(float(-flatOrigin.z), 0.0f, 0.0f, 0.0f);
-  miniatureArea_ = miniatureArea(frame);
-  const VkRect2D& a = miniatureArea_;
-  u.miniArea = a.extent.width == 0 ? glm::vec4(0.0f)
-                                   : glm::vec4(float(a.offset.x), float(a.offset.y),
-                                               float(a.offset.x + std::int32_t(a.extent.width)),
-                                               float(a.offset.y + std::int32_t(a.extent.height)));
+  setMiniatureAreas(frame);
+  u.miniArea = rectUniform(miniatureArea_);
+  u.screenArea = rectUniform(miniatureScreen_);
   composite_->setUniforms(u);
   ViewsUniforms v{};
   for (std::size_t i = 0; i < frame.views.size(); ++i)

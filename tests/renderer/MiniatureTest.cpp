@@ -85,7 +85,7 @@ class MiniatureTest : public test::ValidatedRendererTest {
     return m;
   }
   ImageRGBA render(const Frame& f) {
-    auto img = renderer_->renderViews(f);
+    auto img = renderer_->renderViews(f, &stats_);
     EXPECT_TRUE(img.ok()) << img.error().message();
     return img.ok() ? (*img)[0] : ImageRGBA(cam_.width, cam_.height);
   }
@@ -110,6 +110,7 @@ class MiniatureTest : public test::ValidatedRendererTest {
   double h_ = 1.0;
   Camera cam_;
   RenderParams params_, thinParams_;
+  FrameStats stats_;  // render()'s
 };
 
 TEST_F(MiniatureTest, BesideThePanelEqualsThinPlusClassicalAtTheTransformedCamera) {
@@ -168,10 +169,33 @@ TEST_F(MiniatureTest, OffScreenAndAroundTheEye) {
   const ImageRGBA thin = thinAlone();
   const Miniature off = miniature(placement(at(6.0, -1.2, 0.0), 0.6 * h_, tilt()));
   EXPECT_EQ(compareImages(withMiniature(off), thin).maxAbs, 0.0);
+  // The cheap path: the thin pass straight into the target.
+  EXPECT_FALSE(stats_.miniatureComposited);
+  EXPECT_EQ(stats_.miniatureArea, glm::ivec4(0));
+  // Off screen but for its pedestal, reaching back under the panel: composited.
+  {
+    Miniature ped = miniature(placement(at(6.0, -1.2, 0.0), 0.6 * h_, glm::dmat4(1.0)));
+    const glm::dvec3 c = ph_->volume.center();
+    const double L = h_ / glm::length(glm::dvec3(ped.worldFromVolume[0]));  // h_ in volume mm
+    ped.pedestal = Box{c + glm::dvec3(-7.5 * L, -0.6 * L, -0.5 * L),
+                       c + glm::dvec3(-5.5 * L, 0.6 * L, -0.3 * L)};
+    const ImageRGBA pedGot = withMiniature(ped);
+    EXPECT_TRUE(stats_.miniatureComposited);
+    EXPECT_EQ(stats_.miniatureArea, glm::ivec4(0)) << "the box is off screen";
+    const ImageRGBA want =
+        cpuComposite(cam_, ph_->volume, ped, thin, ImageRGBA(cam_.width, cam_.height));
+    const ImageDiff d = compareImages(pedGot, want);
+    std::printf(
+        "  only the pedestal on screen: vs the thin view rmse %.3f, vs the CPU composite %.4f\n",
+        compareImages(pedGot, thin).rmse, d.rmse);
+    EXPECT_GT(compareImages(pedGot, thin).rmse, 1.0) << "the pedestal is in view";
+    EXPECT_LE(d.rmse, 1.0);
+  }
   // The eye inside the box, the panel beyond it.
   const Miniature around =
       miniature(placement(cam_.eye - glm::dvec3(0.0, 0.0, 0.3 * h_), 2.0 * h_, glm::dmat4(1.0)));
   const ImageRGBA mini = miniAlone(around), got = withMiniature(around);
+  EXPECT_TRUE(stats_.miniatureComposited);
   EXPECT_GT(countCovered(mini), int(0.3 * mini.pixels.size()));
   const ImageDiff d = compareImages(got, cpuComposite(cam_, ph_->volume, around, thin, mini));
   std::printf("  around the eye: miniature %d pixels, vs the CPU composite rmse %.4f\n",

@@ -135,6 +135,10 @@ struct FrameStats {
   // x1, y1, x1 and y1 excluded; all 0 when none is on screen): the bounds
   // of the (cropped) volume box on screen, one pixel wider, over the views.
   glm::ivec4 miniatureArea{0};
+  // A frame with a miniature that is on screen: the thin view, the
+  // miniature and the composite were drawn. Off screen in every view (the
+  // box, the crop box's outline, the pedestal): false, the thin frame alone.
+  bool miniatureComposited = false;
 };
 
 class Renderer {
@@ -229,9 +233,11 @@ class Renderer {
   // The miniature's classical uniforms (views in volume coordinates) and the
   // composite's.
   void setMiniatureUniforms(const Frame& frame);
-  // The pixels the miniature's classical pass writes (empty: none on screen).
-  VkRect2D miniatureArea(const Frame& frame) const;
-  VkRect2D miniatureArea_{};
+  // The pixels the miniature's classical pass writes (empty: none on screen)
+  // and those where the composite meets any piece of the miniature (the
+  // box, the outline, the pedestal; empty: the thin frame alone is drawn).
+  void setMiniatureAreas(const Frame& frame);
+  VkRect2D miniatureArea_{}, miniatureScreen_{};
   Result<void> recordPasses(VkCommandBuffer cmd, const Frame& frame, bool multiview);
   double readTimestamps() const;
 
