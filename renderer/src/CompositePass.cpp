@@ -11,75 +11,12 @@
 
 namespace thinvol::gpu {
 
-namespace {
-
-// viewMask 0: one view per render pass; 0b11: multiview over two layers.
-DeviceHandle<VkRenderPass> compositeRenderPass(const Device& device, std::uint32_t viewMask) {
-  VkAttachmentDescription color{};
-  color.format = OffscreenTarget::kFormat;
-  color.samples = VK_SAMPLE_COUNT_1_BIT;
-  color.loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;  // every pixel is written
-  color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-  color.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-  color.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  color.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  color.finalLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;  // as the other passes leave it
-  VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
-  VkSubpassDescription subpass{};
-  subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
-  subpass.colorAttachmentCount = 1;
-  subpass.pColorAttachments = &ref;
-  std::array<VkSubpassDependency, 2> deps{};
-  // A previous frame's readback or copy into external images before this write...
-  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
-  deps[0].dstSubpass = 0;
-  deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
-  deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-  deps[0].srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
-  deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-  // ...and this write before the readback copy.
-  deps[1].srcSubpass = 0;
-  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
-  deps[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-  deps[1].dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
-  deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-  deps[1].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
-  VkRenderPassCreateInfo info{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-  info.attachmentCount = 1;
-  info.pAttachments = &color;
-  info.subpassCount = 1;
-  info.pSubpasses = &subpass;
-  info.dependencyCount = std::uint32_t(deps.size());
-  info.pDependencies = deps.data();
-  MultiviewInfo multiview;
-  multiview.apply(info, viewMask, 1);
-  VkRenderPass rp = VK_NULL_HANDLE;
-  CHECK_VK(vkCreateRenderPass(device.handle(), &info, nullptr, &rp));
-  device.setName(rp, VK_OBJECT_TYPE_RENDER_PASS,
-                 viewMask ? "composite render pass (multiview)" : "composite render pass");
-  return DeviceHandle<VkRenderPass>(device.handle(), rp, vkDestroyRenderPass);
-}
-
-// A layer image, from the thin or classical pass's writes (they leave it in
-// TRANSFER_SRC_OPTIMAL) to sampling; the next frame's passes start from
-// UNDEFINED.
-VkImageMemoryBarrier toSampled(const OffscreenTarget& layer) {
-  VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-  b.srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-  b.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
-  b.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-  b.newLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.image = layer.image();
-  b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, std::uint32_t(layer.layers())};
-  return b;
-}
-
-}  // namespace
-
 CompositePass::CompositePass(const Device& device, MemoryAllocator& allocator) : device_(device) {
-  renderPasses_[0] = compositeRenderPass(device, 0);
-  renderPasses_[1] = compositeRenderPass(device, 0b11);
+  // Every pixel is written: nothing to load.
+  renderPasses_[0] =
+      colorRenderPass(device, 0, VK_ATTACHMENT_LOAD_OP_DONT_CARE, "composite render pass");
+  renderPasses_[1] =
+      colorRenderPass(device, 0b11, VK_ATTACHMENT_LOAD_OP_DONT_CARE, "composite render pass");
   // Set 0: the thin layer, the miniature layer, the uniforms, the views (views.glsl).
   std::array<VkDescriptorSetLayoutBinding, 4> bindings{};
   bindings[0] = {0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
@@ -168,22 +105,6 @@ VkPipeline CompositePass::pipeline(bool multiview) {
   return p;
 }
 
-VkFramebuffer CompositePass::framebuffer(const OffscreenTarget& target, int slot, bool multiview) {
-  if (framebufferTarget_ != target.serial()) {
-    for (auto& f : framebuffers_) f.reset();
-    framebufferTarget_ = target.serial();
-  }
-  DeviceHandle<VkFramebuffer>& f = framebuffers_[std::size_t(slot)];
-  if (!f) {
-    VkImageView view = multiview ? target.arrayView() : target.layerView(slot);
-    f = gpu::framebuffer(device_, renderPasses_[multiview ? 1 : 0].get(), {&view, 1},
-                         target.width(), target.height(),
-                         multiview ? "composite framebuffer (multiview)"
-                                   : "composite framebuffer (layer " + std::to_string(slot) + ")");
-  }
-  return f.get();
-}
-
 void CompositePass::record(VkCommandBuffer cmd, const OffscreenTarget& target,
                            const OffscreenTarget& thin, const OffscreenTarget& mini,
                            bool multiview) {
@@ -206,7 +127,16 @@ void CompositePass::record(VkCommandBuffer cmd, const OffscreenTarget& target,
     boundThin_ = thin.serial();
     boundMini_ = mini.serial();
   }
-  std::array<VkImageMemoryBarrier, 2> in{toSampled(thin), toSampled(mini)};
+  // The layers, from the thin and classical passes' writes (they leave them
+  // in TRANSFER_SRC_OPTIMAL) to sampling; the next frame's passes start
+  // from UNDEFINED.
+  std::array<VkImageMemoryBarrier, 2> in{};
+  std::size_t k = 0;
+  for (const OffscreenTarget* layer : {&thin, &mini})
+    in[k++] =
+        layerBarrier(layer->image(), 0, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                     VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                     VK_ACCESS_SHADER_READ_BIT, std::uint32_t(layer->layers()));
   vkCmdPipelineBarrier(
       cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
       VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0, 0, nullptr, 0, nullptr, std::uint32_t(in.size()),
@@ -218,7 +148,8 @@ void CompositePass::record(VkCommandBuffer cmd, const OffscreenTarget& target,
   for (int pass = 0; pass < passes; ++pass) {
     VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     begin.renderPass = renderPasses_[multiview ? 1 : 0].get();
-    begin.framebuffer = framebuffer(target, multiview ? 2 : pass, multiview);
+    begin.framebuffer = framebuffers_.get(device_, begin.renderPass, target, multiview ? 2 : pass,
+                                          multiview, "composite");
     begin.renderArea = {{0, 0}, {std::uint32_t(target.width()), std::uint32_t(target.height())}};
     vkCmdBeginRenderPass(cmd, &begin, VK_SUBPASS_CONTENTS_INLINE);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p);

@@ -14,6 +14,7 @@
 
 #include <glm/glm.hpp>
 
+#include "PassSetup.hpp"
 #include "renderer/OffscreenTarget.hpp"
 
 namespace thinvol::gpu {
@@ -66,12 +67,9 @@ class CompositePass {
   VkDescriptorSet set_ = VK_NULL_HANDLE;
   Buffer uniforms_, views_;
   std::uint64_t boundThin_ = 0, boundMini_ = 0;
-  // Framebuffers of the current target: [0, 1] per layer, [2] multiview.
-  std::array<DeviceHandle<VkFramebuffer>, 3> framebuffers_;
-  std::uint64_t framebufferTarget_ = 0;
+  TargetFramebuffers framebuffers_;
 
   VkPipeline pipeline(bool multiview);
-  VkFramebuffer framebuffer(const OffscreenTarget& target, int slot, bool multiview);
 };
 
 }  // namespace thinvol::gpu

@@ -19,20 +19,6 @@ bool isSrgb(VkFormat format) {
   return format == VK_FORMAT_R8G8B8A8_SRGB || format == VK_FORMAT_B8G8R8A8_SRGB;
 }
 
-VkImageMemoryBarrier layerBarrier(VkImage image, std::uint32_t layer, VkImageLayout from,
-                                  VkImageLayout to, VkAccessFlags srcAccess,
-                                  VkAccessFlags dstAccess, std::uint32_t layerCount = 1) {
-  VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-  b.srcAccessMask = srcAccess;
-  b.dstAccessMask = dstAccess;
-  b.oldLayout = from;
-  b.newLayout = to;
-  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.image = image;
-  b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, layer, layerCount};
-  return b;
-}
-
 }  // namespace
 
 ExternalTargetPass::ExternalTargetPass(const Device& device)

@@ -96,6 +96,84 @@ DeviceHandle<VkFramebuffer> framebuffer(const Device& device, VkRenderPass rende
   return DeviceHandle<VkFramebuffer>(device.handle(), raw, vkDestroyFramebuffer);
 }
 
+DeviceHandle<VkRenderPass> colorRenderPass(const Device& device, std::uint32_t viewMask,
+                                           VkAttachmentLoadOp loadOp, const std::string& name) {
+  VkAttachmentDescription color{};
+  color.format = OffscreenTarget::kFormat;
+  color.samples = VK_SAMPLE_COUNT_1_BIT;
+  color.loadOp = loadOp;
+  color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  color.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+  color.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  color.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  color.finalLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;  // ready for the readback copy
+  VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+  VkSubpassDescription subpass{};
+  subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+  subpass.colorAttachmentCount = 1;
+  subpass.pColorAttachments = &ref;
+  std::array<VkSubpassDependency, 2> deps{};
+  // Earlier uses of the image (a previous frame's readback, copy or
+  // conversion into an external image) before this write...
+  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
+  deps[0].dstSubpass = 0;
+  deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
+  deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  deps[0].srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  // ...and this write before the readback copy.
+  deps[1].srcSubpass = 0;
+  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
+  deps[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  deps[1].dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
+  deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  deps[1].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  VkRenderPassCreateInfo info{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+  info.attachmentCount = 1;
+  info.pAttachments = &color;
+  info.subpassCount = 1;
+  info.pSubpasses = &subpass;
+  info.dependencyCount = std::uint32_t(deps.size());
+  info.pDependencies = deps.data();
+  MultiviewInfo multiview;
+  multiview.apply(info, viewMask, 1);
+  VkRenderPass rp = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateRenderPass(device.handle(), &info, nullptr, &rp));
+  device.setName(rp, VK_OBJECT_TYPE_RENDER_PASS, viewMask ? name + " (multiview)" : name);
+  return DeviceHandle<VkRenderPass>(device.handle(), rp, vkDestroyRenderPass);
+}
+
+VkFramebuffer TargetFramebuffers::get(const Device& device, VkRenderPass renderPass,
+                                      const OffscreenTarget& target, int slot, bool multiview,
+                                      const std::string& name) {
+  if (target_ != target.serial()) {
+    for (auto& f : framebuffers_) f.reset();
+    target_ = target.serial();
+  }
+  DeviceHandle<VkFramebuffer>& f = framebuffers_[std::size_t(slot)];
+  if (!f) {
+    VkImageView view = multiview ? target.arrayView() : target.layerView(slot);
+    f = framebuffer(device, renderPass, {&view, 1}, target.width(), target.height(),
+                    multiview ? name + " framebuffer (multiview)"
+                              : name + " framebuffer (layer " + std::to_string(slot) + ")");
+  }
+  return f.get();
+}
+
+VkImageMemoryBarrier layerBarrier(VkImage image, std::uint32_t layer, VkImageLayout from,
+                                  VkImageLayout to, VkAccessFlags srcAccess,
+                                  VkAccessFlags dstAccess, std::uint32_t layerCount) {
+  VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+  b.srcAccessMask = srcAccess;
+  b.dstAccessMask = dstAccess;
+  b.oldLayout = from;
+  b.newLayout = to;
+  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.image = image;
+  b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, layer, layerCount};
+  return b;
+}
+
 DeviceHandle<VkQueryPool> timestampQueries(const Device& device, const std::string& name) {
   if (device.timestampValidBits() == 0) return {};
   VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};

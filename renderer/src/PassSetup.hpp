@@ -11,6 +11,7 @@
 
 #include "renderer/Device.hpp"
 #include "renderer/DeviceHandle.hpp"
+#include "renderer/OffscreenTarget.hpp"
 
 namespace thinvol::gpu {
 
@@ -50,6 +51,33 @@ struct MultiviewInfo {
 DeviceHandle<VkFramebuffer> framebuffer(const Device& device, VkRenderPass renderPass,
                                         std::span<const VkImageView> views, int width, int height,
                                         const std::string& name);
+
+// A render pass of one OffscreenTarget::kFormat colour attachment, left in
+// TRANSFER_SRC_OPTIMAL for the readback copy (or the copy into external
+// images), ordered after earlier transfers/shader reads of the image and
+// before the readback; viewMask 0: one view per render pass, 0b11:
+// multiview over two layers. loadOp: CLEAR (a background) or DONT_CARE
+// (every pixel is written). Named "<name>" or "<name> (multiview)".
+DeviceHandle<VkRenderPass> colorRenderPass(const Device& device, std::uint32_t viewMask,
+                                           VkAttachmentLoadOp loadOp, const std::string& name);
+
+// The framebuffers of one colour pass into an OffscreenTarget: slots 0, 1
+// for a layer each, 2 for multiview over the array; remade when the target
+// changes. Named "<name> framebuffer (layer i | multiview)".
+class TargetFramebuffers {
+ public:
+  VkFramebuffer get(const Device& device, VkRenderPass renderPass, const OffscreenTarget& target,
+                    int slot, bool multiview, const std::string& name);
+
+ private:
+  std::array<DeviceHandle<VkFramebuffer>, 3> framebuffers_;
+  std::uint64_t target_ = 0;
+};
+
+// A layout transition of layers [layer, layer + layerCount) of a colour image.
+VkImageMemoryBarrier layerBarrier(VkImage image, std::uint32_t layer, VkImageLayout from,
+                                  VkImageLayout to, VkAccessFlags srcAccess,
+                                  VkAccessFlags dstAccess, std::uint32_t layerCount = 1);
 
 // The fixed-function state every pipeline of the passes shares: triangle
 // lists, one dynamic viewport and scissor, no culling (M_flat and M_curv are

@@ -14,65 +14,17 @@
 
 namespace thinvol::gpu {
 
-namespace {
-
-// viewMask 0: one view per render pass; 0b11: multiview over two layers.
-DeviceHandle<VkRenderPass> colorRenderPass(const Device& device, std::uint32_t viewMask) {
-  VkAttachmentDescription color{};
-  color.format = OffscreenTarget::kFormat;
-  color.samples = VK_SAMPLE_COUNT_1_BIT;
-  color.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;  // background: black, alpha 0 (spec §3)
-  color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-  color.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-  color.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  color.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  color.finalLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;  // ready for the readback copy
-  VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
-  VkSubpassDescription subpass{};
-  subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
-  subpass.colorAttachmentCount = 1;
-  subpass.pColorAttachments = &ref;
-  std::array<VkSubpassDependency, 2> deps{};
-  // Earlier uses of the image (a previous frame's copy or conversion into an
-  // external image) before this write...
-  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
-  deps[0].dstSubpass = 0;
-  deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
-  deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-  deps[0].srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
-  deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-  // ...and this write before the readback copy.
-  deps[1].srcSubpass = 0;
-  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
-  deps[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-  deps[1].dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
-  deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-  deps[1].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
-  VkRenderPassCreateInfo info{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-  info.attachmentCount = 1;
-  info.pAttachments = &color;
-  info.subpassCount = 1;
-  info.pSubpasses = &subpass;
-  info.dependencyCount = std::uint32_t(deps.size());
-  info.pDependencies = deps.data();
-  MultiviewInfo multiview;
-  multiview.apply(info, viewMask, 1);
-  VkRenderPass rp = VK_NULL_HANDLE;
-  CHECK_VK(vkCreateRenderPass(device.handle(), &info, nullptr, &rp));
-  device.setName(rp, VK_OBJECT_TYPE_RENDER_PASS,
-                 viewMask ? "thin pass render pass (multiview)" : "thin pass render pass");
-  return DeviceHandle<VkRenderPass>(device.handle(), rp, vkDestroyRenderPass);
-}
-
-}  // namespace
-
-ThinPass::ThinPass(const Device& device, MemoryAllocator& allocator) : device_(device) {
+ThinPass::ThinPass(const Device& device, MemoryAllocator& allocator)
+    : device_(device), framebuffers_(std::make_unique<TargetFramebuffers>()) {
   VkFormatProperties fp;
   vkGetPhysicalDeviceFormatProperties(device.physical(), OffscreenTarget::kFormat, &fp);
   CHECK_MSG(fp.optimalTilingFeatures & VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT,
             "RGBA32F colour attachments are mandatory in Vulkan");
-  renderPasses_[0] = colorRenderPass(device, 0);
-  renderPasses_[1] = colorRenderPass(device, 0b11);
+  // Background: black, alpha 0 (spec §3).
+  renderPasses_[0] =
+      colorRenderPass(device, 0, VK_ATTACHMENT_LOAD_OP_CLEAR, "thin pass render pass");
+  renderPasses_[1] =
+      colorRenderPass(device, 0b11, VK_ATTACHMENT_LOAD_OP_CLEAR, "thin pass render pass");
 
   // Set 0: the uniforms, the volume's pieces, the curved face normals (by
   // gl_PrimitiveID), the views (views.glsl), the brick ranges (8) and the
@@ -206,22 +158,6 @@ void ThinPass::setViews(const ViewsUniforms& v) {
   std::memcpy(views_.mapped(), &v, sizeof(v));
 }
 
-VkFramebuffer ThinPass::framebuffer(const OffscreenTarget& target, int slot, bool multiview) {
-  if (framebufferTarget_ != target.serial()) {
-    for (auto& f : framebuffers_) f.reset();
-    framebufferTarget_ = target.serial();
-  }
-  DeviceHandle<VkFramebuffer>& f = framebuffers_[std::size_t(slot)];
-  if (!f) {
-    VkImageView view = multiview ? target.arrayView() : target.layerView(slot);
-    f = gpu::framebuffer(device_, renderPasses_[multiview ? 1 : 0].get(), {&view, 1},
-                         target.width(), target.height(),
-                         multiview ? "thin framebuffer (multiview)"
-                                   : "thin framebuffer (layer " + std::to_string(slot) + ")");
-  }
-  return f.get();
-}
-
 void ThinPass::record(VkCommandBuffer cmd, const OffscreenTarget& target,
                       const ShellGeometry& shell, bool multiview) {
   multiview = multiview && target.layers() > 1;
@@ -234,7 +170,8 @@ void ThinPass::record(VkCommandBuffer cmd, const OffscreenTarget& target,
     clear.color = {{0.0f, 0.0f, 0.0f, 0.0f}};
     VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     begin.renderPass = renderPasses_[multiview ? 1 : 0].get();
-    begin.framebuffer = framebuffer(target, multiview ? 2 : pass, multiview);
+    begin.framebuffer = framebuffers_->get(device_, begin.renderPass, target, multiview ? 2 : pass,
+                                           multiview, "thin");
     begin.renderArea = {{0, 0}, {std::uint32_t(target.width()), std::uint32_t(target.height())}};
     begin.clearValueCount = 1;
     begin.pClearValues = &clear;

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 
 #include "renderer/OffscreenTarget.hpp"
 #include "renderer/ShellGeometry.hpp"
@@ -15,6 +16,7 @@
 
 namespace thinvol::gpu {
 
+class TargetFramebuffers;
 struct ThinUniforms;
 struct ViewsUniforms;
 
@@ -58,12 +60,10 @@ class ThinPass {
   bool manualFilter_ = true;
   bool pieces_ = false;
   bool hardwareTrilinear_ = false;
-  // Framebuffers of the current target: [0, 1] per layer, [2] multiview.
-  std::array<DeviceHandle<VkFramebuffer>, 3> framebuffers_;
-  std::uint64_t framebufferTarget_ = 0;
+  // Framebuffers of the current target (src/PassSetup.hpp).
+  std::unique_ptr<TargetFramebuffers> framebuffers_;
 
   VkPipeline pipeline(bool manualFilter, bool multiview);
-  VkFramebuffer framebuffer(const OffscreenTarget& target, int slot, bool multiview);
 };
 
 }  // namespace thinvol::gpu
