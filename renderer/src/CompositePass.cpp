@@ -11,7 +11,8 @@
 
 namespace thinvol::gpu {
 
-CompositePass::CompositePass(const Device& device, MemoryAllocator& allocator) : device_(device) {
+CompositePass::CompositePass(const Device& device, MemoryAllocator& allocator, VkBuffer views)
+    : device_(device) {
   // Every pixel is written: nothing to load.
   renderPasses_[0] =
       colorRenderPass(device, 0, VK_ATTACHMENT_LOAD_OP_DONT_CARE, "composite render pass");
@@ -45,12 +46,8 @@ CompositePass::CompositePass(const Device& device, MemoryAllocator& allocator) :
       Buffer::create(device, allocator, sizeof(CompositeUniforms),
                      VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUsage::Upload, "composite uniforms")
           .value();
-  views_ =
-      Buffer::create(device, allocator, sizeof(ViewsUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
-                     MemoryUsage::Upload, "composite views")
-          .value();
   VkDescriptorBufferInfo ub{uniforms_.handle(), 0, sizeof(CompositeUniforms)};
-  VkDescriptorBufferInfo vb{views_.handle(), 0, sizeof(ViewsUniforms)};
+  VkDescriptorBufferInfo vb{views, 0, sizeof(ViewsUniforms)};
   std::array<VkWriteDescriptorSet, 2> w{};
   for (auto& x : w) {
     x.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
@@ -69,10 +66,6 @@ CompositePass::~CompositePass() = default;
 
 void CompositePass::setUniforms(const CompositeUniforms& u) {
   std::memcpy(uniforms_.mapped(), &u, sizeof(u));
-}
-
-void CompositePass::setViews(const ViewsUniforms& v) {
-  std::memcpy(views_.mapped(), &v, sizeof(v));
 }
 
 VkPipeline CompositePass::pipeline(bool multiview) {

@@ -19,8 +19,6 @@
 
 namespace thinvol::gpu {
 
-struct ViewsUniforms;
-
 // shaders/composite.frag's block (std140: only vec4/mat4 members). The
 // "frame" is the views' frame relative to M_flat's box centre.
 struct CompositeUniforms {
@@ -42,13 +40,14 @@ static_assert(sizeof(CompositeUniforms) == 2 * 64 + 13 * 16);
 
 class CompositePass {
  public:
-  CompositePass(const Device& device, MemoryAllocator& allocator);
+  // views: the thin pass's views block (ThinPass::viewsBuffer, the same
+  // views in the same frame), outliving this pass.
+  CompositePass(const Device& device, MemoryAllocator& allocator, VkBuffer views);
   ~CompositePass();
   CompositePass(const CompositePass&) = delete;
   CompositePass& operator=(const CompositePass&) = delete;
 
   void setUniforms(const CompositeUniforms& u);
-  void setViews(const ViewsUniforms& v);
   // Records the barriers that make the two layers (as the thin and the
   // classical passes leave them) readable, and the pass into target.
   void record(VkCommandBuffer cmd, const OffscreenTarget& target, const OffscreenTarget& thin,
@@ -65,7 +64,7 @@ class CompositePass {
   DeviceHandle<VkDescriptorPool> pool_;
   DeviceHandle<VkSampler> sampler_;
   VkDescriptorSet set_ = VK_NULL_HANDLE;
-  Buffer uniforms_, views_;
+  Buffer uniforms_;
   std::uint64_t boundThin_ = 0, boundMini_ = 0;
   TargetFramebuffers framebuffers_;
 

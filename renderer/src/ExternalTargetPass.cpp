@@ -21,8 +21,8 @@ bool isSrgb(VkFormat format) {
 
 }  // namespace
 
-ExternalTargetPass::ExternalTargetPass(const Device& device)
-    : device_(device), allocator_(device, VkDeviceSize(16) << 20) {
+ExternalTargetPass::ExternalTargetPass(const Device& device, MemoryAllocator& allocator)
+    : device_(device), allocator_(allocator) {
   std::array<VkDescriptorSetLayoutBinding, 1> bindings{};
   bindings[0] = {0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
                  nullptr};
@@ -122,24 +122,27 @@ ExternalTargetPass::ViewCopy* ExternalTargetPass::viewCopy(std::size_t view,
                                                            const ExternalImage& like) {
   if (copies_.size() <= view) copies_.resize(view + 1);
   ViewCopy& c = copies_[view];
-  if (c.image.handle() != VK_NULL_HANDLE && c.format == like.format && c.width == like.width &&
-      c.height == like.height)
-    return &c;
+  const bool same = c.format == like.format && c.width == like.width && c.height == like.height;
+  if (same && c.image.handle() != VK_NULL_HANDLE) return &c;
+  if (same && c.failed) return nullptr;  // the output is drawn, as the first time
   c = ViewCopy{};
+  c.format = like.format;
+  c.width = like.width;
+  c.height = like.height;
   VkImageCreateInfo info = imageInfo(
       VK_IMAGE_TYPE_2D, like.format, {std::uint32_t(like.width), std::uint32_t(like.height), 1},
       VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
   auto image = GpuImage::create(device_, allocator_, info, VK_IMAGE_VIEW_TYPE_2D,
                                 "external view copy " + std::to_string(view));
-  if (!image) return nullptr;  // out of memory: the output is drawn instead
+  if (!image) {  // out of memory: the output is drawn instead
+    c.failed = true;
+    return nullptr;
+  }
   c.image = std::move(*image);
   VkImageView v = c.image.view();
   c.framebuffer =
       framebuffer(device_, formatPipeline(like.format).renderPass.get(), {&v, 1}, like.width,
                   like.height, "external view copy framebuffer " + std::to_string(view));
-  c.format = like.format;
-  c.width = like.width;
-  c.height = like.height;
   return &c;
 }
 

@@ -21,7 +21,8 @@ namespace thinvol::gpu {
 
 class ExternalTargetPass {
  public:
-  explicit ExternalTargetPass(const Device& device);
+  // allocator: the renderer's (the view copies'), outliving this pass.
+  ExternalTargetPass(const Device& device, MemoryAllocator& allocator);
   ~ExternalTargetPass();
   ExternalTargetPass(const ExternalTargetPass&) = delete;
   ExternalTargetPass& operator=(const ExternalTargetPass&) = delete;
@@ -48,9 +49,10 @@ class ExternalTargetPass {
     VkFormat format = VK_FORMAT_UNDEFINED;
     int width = 0, height = 0;
     bool current = false;  // holds the source's image
+    bool failed = false;   // could not be allocated at this format and size: not retried
   };
   const Device& device_;
-  MemoryAllocator allocator_;  // the view copies' (destroyed after them)
+  MemoryAllocator& allocator_;  // the view copies
   DeviceHandle<VkDescriptorSetLayout> setLayout_;
   DeviceHandle<VkPipelineLayout> pipelineLayout_;
   DeviceHandle<VkDescriptorPool> pool_;

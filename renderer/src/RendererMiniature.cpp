@@ -199,11 +199,7 @@ void Renderer::setMiniatureUniforms(const Frame& frame) {
   setMiniatureAreas(frame);
   u.miniArea = rectUniform(miniatureArea_);
   u.screenArea = rectUniform(miniatureScreen_);
-  composite_->setUniforms(u);
-  ViewsUniforms v{};
-  for (std::size_t i = 0; i < frame.views.size(); ++i)
-    v.views[i] = viewUniform(frame.views[i], flatOrigin);
-  composite_->setViews(v);
+  composite_->setUniforms(u);  // its views: the thin pass's (setThinUniforms)
 }
 
 }  // namespace thinvol::gpu

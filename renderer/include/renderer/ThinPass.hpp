@@ -39,6 +39,8 @@ class ThinPass {
   void bind(const VolumeTexture& volume, const ShellGeometry& shell);
   void setUniforms(const ThinUniforms& u);
   void setViews(const ViewsUniforms& v);
+  // The views block setViews writes (the composite pass reads it too).
+  VkBuffer viewsBuffer() const { return views_.handle(); }
   // Records the pass for the target's views (one per layer): with multiview
   // one render pass draws every layer, else one render pass per layer.
   void record(VkCommandBuffer cmd, const OffscreenTarget& target, const ShellGeometry& shell,
