@@ -27,8 +27,6 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const RendererOptions& option
   r->classical_ = std::make_unique<ClassicalPass>(*r->device_, *r->allocator_);
   r->classical_->setHardwareTrilinear(options.hardwareTrilinear);
   r->external_ = std::make_unique<ExternalTargetPass>(*r->device_, *r->allocator_);
-  r->composite_ =
-      std::make_unique<CompositePass>(*r->device_, *r->allocator_, r->thin_->viewsBuffer());
   r->submitter_ = std::make_unique<FrameSubmitter>(*r->device_);
   r->queries_ = timestampQueries(*r->device_, "frame");
   r->volumeLimits_ = options.volumeLimits;

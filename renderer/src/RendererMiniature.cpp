@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -46,6 +47,10 @@ glm::dvec3 pedestalColor(const glm::dvec3& normal) {
 }
 
 Result<void> Renderer::ensureMiniatureLayers(const Frame& frame) {
+  // The composite pass is made by the first frame with a miniature: a
+  // renderer that never draws one does not create it.
+  if (!composite_)
+    composite_ = std::make_unique<CompositePass>(*device_, *allocator_, thin_->viewsBuffer());
   // ensureTarget dropped the layers if the size changed.
   for (std::optional<OffscreenTarget>* layer : {&thinLayer_, &miniLayer_}) {
     if (*layer) continue;

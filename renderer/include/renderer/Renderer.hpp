@@ -210,7 +210,7 @@ class Renderer {
   std::unique_ptr<ExternalTargetPass> external_;
   // A thin frame with a miniature: the thin view and the miniature are
   // rendered into these (per size, made on first use), the composite pass
-  // writes target_ from them.
+  // (made by the first frame with a miniature) writes target_ from them.
   std::unique_ptr<CompositePass> composite_;
   std::optional<OffscreenTarget> thinLayer_, miniLayer_;
   std::unique_ptr<FrameSubmitter> submitter_;
