@@ -144,7 +144,7 @@ TEST_F(ExternalTargetTest, EveryFormatHoldsTheOffscreenBytes) {
     const ByteDiff d = compareBytes(c, 0, ref);
     std::printf("  format %d: rmse %.3f, max %d (8-bit units)\n", int(f), d.rmse, d.maxAbs);
     EXPECT_LE(d.rmse, 1.0) << int(f);
-    EXPECT_LE(d.maxAbs, 1) << int(f);
+    EXPECT_EQ(d.maxAbs, 0) << int(f);
   }
 }
 
@@ -176,7 +176,7 @@ TEST_F(ExternalTargetTest, StereoArrayImageAndReusedFrame) {
     for (const CallerImage* c : {&a, &b}) {
       const ByteDiff d = compareBytes(*c, eye, ref);
       EXPECT_LE(d.rmse, 1.0) << "eye " << eye;
-      EXPECT_LE(d.maxAbs, 1) << "eye " << eye;
+      EXPECT_EQ(d.maxAbs, 0) << "eye " << eye;
     }
   }
 }
@@ -209,7 +209,7 @@ TEST_F(ExternalTargetTest, ReusedFramesCopiedHoldTheLastRender) {
       readBack(renderer_->device(), c);
       for (int eye = 0; eye < 2; ++eye) {
         const ByteDiff d = compareBytes(c, eye, renderer_->readView(eye).value());
-        EXPECT_LE(d.maxAbs, 1) << what << ", eye " << eye << ", format " << int(format);
+        EXPECT_EQ(d.maxAbs, 0) << what << ", eye " << eye << ", format " << int(format);
       }
     };
     renderer_->invalidate();
@@ -271,7 +271,7 @@ TEST_F(ExternalTargetTest, SemaphoresAndFence) {
   ASSERT_TRUE(renderer_->renderFrame(f, {&out, 1}, third).ok());
   readBack(renderer_->device(), c);
   const ByteDiff diff = compareBytes(c, 0, renderer_->readView(0).value());
-  EXPECT_LE(diff.maxAbs, 1);
+  EXPECT_EQ(diff.maxAbs, 0);
   vkDestroyFence(d, fence, nullptr);
   vkDestroySemaphore(d, present, nullptr);
   vkDestroySemaphore(d, acquire, nullptr);
