@@ -166,9 +166,16 @@ void XrTabletControl::applySelection(const PanelActions& a, bool selectModeBefor
     }
   }
   s.selected = sel.count();
-  // The miniature is re-rendered once the rectangle is let go, not on every
-  // frame of a drag.
+  // The crop changes once the rectangle is let go, not on every frame of a
+  // drag.
   if (sel.dragging()) return;
+  // selectionBox is a pass over every vertex: only when the mask, the
+  // toggle or M_curv (a finished stroke, an undo or redo: the vertex tool
+  // moves it) changed since the last time.
+  const CropKey key{sel.generation(), s.cropBox, t_.interaction.strokes(),
+                    t_.interaction.undo().undoCount()};
+  if (cropKey_ && *cropKey_ == key) return;
+  cropKey_ = key;
   std::optional<Box> crop;
   if (s.cropBox && sel.count() > 0) crop = sel.box();
   if (crop != crop_) {

@@ -11,6 +11,7 @@
 // camera do nothing here).
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <mutex>
 #include <optional>
@@ -57,6 +58,15 @@ class XrTabletControl {
   void applySelection(const PanelActions& a, bool selectModeBefore);
 
   std::optional<Box> crop_;  // what setCrop was last given
+  // What crop_ was computed from: the selection's generation, the toggle,
+  // the strokes and the undo count (M_curv's edits).
+  struct CropKey {
+    std::uint64_t generation;
+    bool on;
+    std::size_t strokes, undoCount;
+    bool operator==(const CropKey&) const = default;
+  };
+  std::optional<CropKey> cropKey_;
 
   XrTabletTargets t_;
   PanelState state_;
