@@ -24,7 +24,8 @@ XrSelection::XrSelection(Shell& shell)
     : shell_(shell),
       base_(shell.overlay.empty() ? std::vector<glm::vec4>(shell.vertexCount(), glm::vec4(0.0f))
                                   : shell.overlay),
-      mask_(shell.vertexCount(), 0) {}
+      mask_(shell.vertexCount(), 0),
+      fit_(fitCamera(shell)) {}
 
 std::optional<glm::dvec3> XrSelection::hitOnPanel(const XrHandPose& aim,
                                                   const glm::dmat4& T_local_flat) {
@@ -41,15 +42,19 @@ std::optional<glm::dvec3> XrSelection::hitOnPanel(const XrHandPose& aim,
   return p;
 }
 
-interaction::SelectionMask XrSelection::selectBetween(const Shell& shell, const glm::dvec3& a,
-                                                      const glm::dvec3& b) {
+void XrSelection::selectRect() {
+  const glm::dvec4 rect(start_.x, start_.y, current_.x, current_.y);
+  rect_ = rect;
+  // The same rectangle selects the same vertices: a held trigger that does
+  // not move, and the release after the last frame of a drag, keep the mask.
+  if (maskRect_ == rect) return;
   // The --fit camera looks along -z: its projection is an affine map of x
   // and y alone, so the hits' pixels bound exactly the vertices whose xy
   // lies between the hits'.
-  const Camera cam = fitCamera(shell);
-  const glm::dvec2 pa = cam.project(glm::dvec3(a.x, a.y, 0.0));
-  const glm::dvec2 pb = cam.project(glm::dvec3(b.x, b.y, 0.0));
-  return interaction::selectInRect(shell, cam, {pa.x, pa.y, pb.x, pb.y});
+  const glm::dvec2 pa = fit_.project(glm::dvec3(rect.x, rect.y, 0.0));
+  const glm::dvec2 pb = fit_.project(glm::dvec3(rect.z, rect.w, 0.0));
+  setMask(interaction::selectInRect(shell_, fit_, {pa.x, pa.y, pb.x, pb.y}));
+  maskRect_ = rect;
 }
 
 void XrSelection::update(const XrInputState& in, const glm::dmat4& T_local_flat) {
@@ -71,8 +76,7 @@ void XrSelection::update(const XrInputState& in, const glm::dmat4& T_local_flat)
     return;
   }
   // Live feedback: the vertices inside the rectangle so far.
-  rect_ = glm::dvec4(start_.x, start_.y, current_.x, current_.y);
-  setMask(selectBetween(shell_, start_, current_));
+  selectRect();
 }
 
 void XrSelection::endDrag() {
@@ -82,17 +86,18 @@ void XrSelection::endDrag() {
     clear();
     return;
   }
-  rect_ = glm::dvec4(start_.x, start_.y, current_.x, current_.y);
-  setMask(selectBetween(shell_, start_, current_));
+  selectRect();
 }
 
 void XrSelection::clear() {
   rect_.reset();
+  maskRect_.reset();
   setMask(interaction::SelectionMask(shell_.vertexCount(), 0));
 }
 
 void XrSelection::expand(double dMin, double dMax) {
   if (count_ == 0) return;
+  maskRect_.reset();  // the mask is no longer the rectangle's
   setMask(interaction::expandSelection(shell_, mask_, dMin, dMax));
 }
 
@@ -101,16 +106,19 @@ std::optional<Box> XrSelection::box() const {
 }
 
 void XrSelection::setMask(interaction::SelectionMask mask) {
+  // One pass: the changed range and the new count.
   std::uint32_t lo = UINT32_MAX, hi = 0;
-  for (std::uint32_t v = 0; v < mask.size(); ++v)
+  std::size_t count = 0;
+  for (std::uint32_t v = 0; v < mask.size(); ++v) {
+    count += mask[v] != 0;
     if (mask[v] != mask_[v]) {
       lo = std::min(lo, v);
       hi = std::max(hi, v);
     }
+  }
   if (lo > hi) return;
   mask_ = std::move(mask);
-  count_ =
-      std::size_t(std::count_if(mask_.begin(), mask_.end(), [](std::uint8_t m) { return m != 0; }));
+  count_ = count;
   ++generation_;
   if (shell_.overlay.empty()) shell_.overlay = base_;
   // Every vertex of the range is rewritten (the brush feedback takes the

@@ -74,12 +74,13 @@ class XrSelection {
   // when it is invalid, parallel to the plane or points away from it).
   static std::optional<glm::dvec3> hitOnPanel(const XrHandPose& aim,
                                               const glm::dmat4& T_local_flat);
-  // The vertices of M_flat in the rectangle with corners a and b (M_flat's
-  // xy): selectInRect through the --fit camera of M_flat's box.
-  static interaction::SelectionMask selectBetween(const Shell& shell, const glm::dvec3& a,
-                                                  const glm::dvec3& b);
 
  private:
+  // The mask becomes the vertices of M_flat in the rectangle with corners
+  // start_ and current_ (M_flat's xy): selectInRect through the --fit
+  // camera of M_flat's box; nothing is computed when the rectangle is the
+  // one the mask already holds.
+  void selectRect();
   void setMask(interaction::SelectionMask mask);
 
   Shell& shell_;
@@ -87,6 +88,8 @@ class XrSelection {
   interaction::SelectionMask mask_;
   std::size_t count_ = 0;
   std::optional<glm::dvec4> rect_;
+  std::optional<glm::dvec4> maskRect_;  // the rectangle mask_ holds (none: not one)
+  Camera fit_;                          // M_flat's --fit camera (M_flat never changes)
   std::uint64_t generation_ = 0;
   bool pressed_ = false, dragging_ = false;
   glm::dvec3 start_{0.0}, current_{0.0};  // M_flat's frame
