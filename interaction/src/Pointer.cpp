@@ -35,4 +35,14 @@ PointerRay pointerFromPose(const glm::dmat4& T_panel_world, const glm::dvec3& or
   return {glm::dvec3(o) / o.w, d};
 }
 
+std::optional<glm::dvec3> hitPlaneZ0(const PointerRay& ray) {
+  const double dz = ray.direction.z;
+  if (!(std::abs(dz) > 1e-12 * glm::length(ray.direction))) return std::nullopt;
+  const double t = -ray.origin.z / dz;
+  if (!(t > 0.0) || !std::isfinite(t)) return std::nullopt;
+  glm::dvec3 p = ray.origin + t * ray.direction;
+  p.z = 0.0;
+  return p;
+}
+
 }  // namespace thinvol::interaction

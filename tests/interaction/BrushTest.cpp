@@ -311,5 +311,37 @@ TEST(Pointer, PoseMappedIntoThePanelSelectsTheSame) {
   }
 }
 
+// The ray's hit on z = 0 against the plane's equation, for random rays in
+// front of, behind and along the plane, at any direction length.
+TEST(Pointer, HitOnThePlaneZ0) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int hits = 0;
+  for (int c = 0; c < 200; ++c) {
+    const PointerRay ray{{u(rng), u(rng), 2.0 * u(rng)},
+                         randomUnit(rng) * (0.01 + 100.0 * (u(rng) + 1.0))};
+    const auto h = hitPlaneZ0(ray);
+    const double t = -ray.origin.z / ray.direction.z;  // the ray's parameter at z = 0
+    ASSERT_EQ(h.has_value(), t > 0.0) << c;
+    if (!h) continue;
+    ++hits;
+    EXPECT_EQ(h->z, 0.0);
+    const glm::dvec3 want = ray.origin + t * ray.direction;
+    EXPECT_NEAR(h->x, want.x, 1e-9);
+    EXPECT_NEAR(h->y, want.y, 1e-9);
+  }
+  EXPECT_GT(hits, 50);
+  EXPECT_LT(hits, 150);
+  // Along the plane, away from it, from on it, and not finite: no hit.
+  EXPECT_FALSE(hitPlaneZ0({{0, 0, 1}, {1, 0, 0}}));
+  EXPECT_FALSE(hitPlaneZ0({{0, 0, 1}, {1000, 0, 1e-10}}));
+  EXPECT_FALSE(hitPlaneZ0({{0, 0, 1}, {0, 0, 1}}));
+  EXPECT_FALSE(hitPlaneZ0({{0, 0, 0}, {0, 0, -1}}));
+  EXPECT_FALSE(hitPlaneZ0({{0, 0, 1}, {0, 0, std::numeric_limits<double>::quiet_NaN()}}));
+  const auto h = hitPlaneZ0({{1, 2, 3}, {0, 0, -1e-3}});
+  ASSERT_TRUE(h);
+  EXPECT_EQ(*h, glm::dvec3(1, 2, 0));
+}
+
 }  // namespace
 }  // namespace thinvol::interaction

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "interaction/Pointer.hpp"
+
 namespace thinvol::app {
 
 namespace {
@@ -107,15 +109,11 @@ void XrRoomLayers::appendLaser(XrEyeUpload& upload, const XrHandPose& rightAim,
   if (!laser_.hasImage()) laser_.setImage(upload, laserImage(8, 128));
   const glm::dvec3 o = rightAim.pose.position;
   const glm::dvec3 d = glm::normalize(rightAim.pose.orientation * glm::dvec3(0, 0, -1));
-  // The panel's plane: M_flat's z = 0, normal +z, in LOCAL.
-  const glm::dvec3 n = glm::normalize(glm::dmat3(T_local_flat) * glm::dvec3(0, 0, 1));
-  const glm::dvec3 q = glm::dvec3(T_local_flat[3]);
+  // The panel's plane: M_flat's z = 0; the hit back in LOCAL.
   double length = 2.0;
-  const double denom = glm::dot(d, n);
-  if (std::abs(denom) > 1e-9) {
-    const double t = glm::dot(q - o, n) / denom;
-    if (t > 0.0) length = std::min(t, 10.0);
-  }
+  if (const auto hit =
+          interaction::hitPlaneZ0(interaction::pointerFromPose(glm::inverse(T_local_flat), o, d)))
+    length = std::min(glm::length(glm::dvec3(T_local_flat * glm::dvec4(*hit, 1.0)) - o), 10.0);
   // The quad's y along the ray (row 0 of the image at the controller, the
   // top of a quad is +y), z towards the head, x = y × z.
   const glm::dvec3 y = -d;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "interaction/Pointer.hpp"
+
 namespace thinvol::app {
 
 namespace {
@@ -30,16 +32,8 @@ XrSelection::XrSelection(Shell& shell)
 std::optional<glm::dvec3> XrSelection::hitOnPanel(const XrHandPose& aim,
                                                   const glm::dmat4& T_local_flat) {
   if (!aim.valid) return std::nullopt;
-  const glm::dmat4 T_flat_local = glm::inverse(T_local_flat);
-  const glm::dvec3 o = glm::dvec3(T_flat_local * glm::dvec4(aim.pose.position, 1.0));
-  const glm::dvec3 d =
-      glm::dvec3(T_flat_local * glm::dvec4(aim.pose.orientation * glm::dvec3(0, 0, -1), 0.0));
-  if (std::abs(d.z) < 1e-12) return std::nullopt;
-  const double t = -o.z / d.z;
-  if (!(t > 0.0)) return std::nullopt;
-  glm::dvec3 p = o + t * d;
-  p.z = 0.0;
-  return p;
+  return interaction::hitPlaneZ0(interaction::pointerFromPose(
+      glm::inverse(T_local_flat), aim.pose.position, aim.pose.orientation * glm::dvec3(0, 0, -1)));
 }
 
 void XrSelection::selectRect() {

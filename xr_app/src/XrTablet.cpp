@@ -8,6 +8,7 @@
 #include <imgui.h>
 
 #include "XrEyeUpload.hpp"
+#include "interaction/Pointer.hpp"
 #include "renderer/VulkanCheck.hpp"
 
 namespace thinvol::app {
@@ -42,12 +43,11 @@ EyePose XrTabletGeometry::pose(const EyePose& grip) {
 
 std::optional<glm::dvec2> XrTabletGeometry::hit(const EyePose& tablet, const glm::dvec3& origin,
                                                 const glm::dvec3& direction) {
+  // The ray in the quad's frame (its plane z = 0).
   const glm::dquat inv = glm::inverse(tablet.orientation);
-  const glm::dvec3 o = inv * (origin - tablet.position), d = inv * direction;
-  if (std::abs(d.z) < 1e-12) return std::nullopt;
-  const double t = -o.z / d.z;
-  if (t <= 0.0) return std::nullopt;
-  const glm::dvec3 p = o + t * d;
+  const auto hit = interaction::hitPlaneZ0({inv * (origin - tablet.position), inv * direction});
+  if (!hit) return std::nullopt;
+  const glm::dvec3& p = *hit;
   const glm::dvec2 px((p.x / kWidthM + 0.5) * kPixelsX, (0.5 - p.y / kHeightM) * kPixelsY);
   if (px.x < 0.0 || px.y < 0.0 || px.x >= kPixelsX || px.y >= kPixelsY) return std::nullopt;
   return px;

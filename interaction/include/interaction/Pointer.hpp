@@ -3,6 +3,8 @@
 // one abstraction whether a mouse, an XR controller or a script drives them.
 #pragma once
 
+#include <optional>
+
 #include <glm/glm.hpp>
 
 #include "interaction/Brush.hpp"
@@ -29,5 +31,12 @@ BrushShape brushForScreenCircle(const Camera& camera, double radiusPixels);
 // under both, so the same brush selects the same vertices).
 PointerRay pointerFromPose(const glm::dmat4& T_panel_world, const glm::dvec3& originWorld,
                            const glm::dvec3& directionWorld);
+
+// Where the ray meets its frame's plane z = 0 (the panel's plane when the
+// ray is in M_flat's frame, a quad layer's in the quad's frame), with z set
+// to exactly 0; none when the ray runs parallel to the plane (|d.z| <=
+// 1e-12 |d|), is not finite, or points away from it (the hit is not
+// ahead of the origin).
+std::optional<glm::dvec3> hitPlaneZ0(const PointerRay& ray);
 
 }  // namespace thinvol::interaction
