@@ -198,12 +198,29 @@ TEST(XrRoomLayers, MiniaturePlacement) {
     EXPECT_NEAR(panel.y - c.y, kMiniatureDrop, 1e-12);
     EXPECT_NEAR(c.z, edge.z, 1e-12);
     // The pedestal: from the floor to 1 cm under the box, inside its footprint.
-    EXPECT_NEAR(local(p.pedestal.lo).y, floorY, 1e-9);
-    EXPECT_NEAR(local(boxLo).y - local(p.pedestal.hi).y, kPedestalGap, 1e-9);
-    EXPECT_GT(p.pedestal.lo.x, boxLo.x);
-    EXPECT_LT(p.pedestal.hi.x, boxHi.x);
-    EXPECT_GT(p.pedestal.lo.y, boxLo.y);
-    EXPECT_LT(p.pedestal.hi.y, boxHi.y);
+    ASSERT_TRUE(p.pedestal.has_value());
+    EXPECT_NEAR(local(p.pedestal->lo).y, floorY, 1e-9);
+    EXPECT_NEAR(local(boxLo).y - local(p.pedestal->hi).y, kPedestalGap, 1e-9);
+    EXPECT_GT(p.pedestal->lo.x, boxLo.x);
+    EXPECT_LT(p.pedestal->hi.x, boxHi.x);
+    EXPECT_GT(p.pedestal->lo.y, boxLo.y);
+    EXPECT_LT(p.pedestal->hi.y, boxHi.y);
+    EXPECT_LT(p.pedestal->lo.z, p.pedestal->hi.z);
+    // A floor less than the gap under the box's bottom, at it or above it:
+    // no pedestal (it would be upside down); a floor just more than the gap
+    // under it: a pedestal of positive height. The box stays where it was.
+    const double bottom = local(boxLo).y;
+    for (double below : {0.5 * kPedestalGap, 0.0, -0.2}) {
+      const MiniaturePlacement q =
+          miniaturePlacement(boxLo, boxHi, T_local_flat, flatLo, flatHi, bottom - below);
+      EXPECT_FALSE(q.pedestal.has_value()) << below;
+      EXPECT_EQ(q.T_local_volume, p.T_local_volume);
+    }
+    const MiniaturePlacement q =
+        miniaturePlacement(boxLo, boxHi, T_local_flat, flatLo, flatHi, bottom - 1.5 * kPedestalGap);
+    ASSERT_TRUE(q.pedestal.has_value());
+    EXPECT_LT(q.pedestal->lo.z, q.pedestal->hi.z);
+    EXPECT_NEAR(local(q.pedestal->hi).y - local(q.pedestal->lo).y, 0.5 * kPedestalGap, 1e-9);
   }
 }
 

@@ -92,19 +92,24 @@ void XrFrameLoop::setMiniatureVolume(const Volume& volume) {
 
 std::optional<gpu::Miniature> XrFrameLoop::miniature(XrTime time, const glm::dmat4& T_flat_local) {
   if (!miniatureVisible_ || !miniatureBoxLo_) return std::nullopt;
+  if (!stageFloorY_ && program_.stageSpace() != XR_NULL_HANDLE) {
+    // STAGE may not be located yet on the first frames: until it is, the
+    // floor is 1.6 m below LOCAL, and the miniature is placed again on the
+    // frame it is found.
+    XrSpaceLocation loc{XR_TYPE_SPACE_LOCATION};
+    if (XR_SUCCEEDED(xrLocateSpace(program_.stageSpace(), program_.localSpace(), time, &loc)) &&
+        (loc.locationFlags & XR_SPACE_LOCATION_POSITION_VALID_BIT)) {
+      stageFloorY_ = loc.pose.position.y;
+      miniaturePlace_.reset();
+    }
+  }
   if (!miniaturePlace_) {
     // Fixed in the room: beside the panel's first place, on the floor.
-    double floorY = -1.6;
-    if (program_.stageSpace() != XR_NULL_HANDLE) {
-      XrSpaceLocation loc{XR_TYPE_SPACE_LOCATION};
-      if (XR_SUCCEEDED(xrLocateSpace(program_.stageSpace(), program_.localSpace(), time, &loc)) &&
-          (loc.locationFlags & XR_SPACE_LOCATION_POSITION_VALID_BIT))
-        floorY = loc.pose.position.y;
-    }
     glm::dvec3 lo, hi;
     shell_.flatBounds(lo, hi);
-    miniaturePlace_ = miniaturePlacement(*miniatureBoxLo_, *miniatureBoxHi_,
-                                         interaction_.initialT_local_flat(), lo, hi, floorY);
+    miniaturePlace_ =
+        miniaturePlacement(*miniatureBoxLo_, *miniatureBoxHi_, interaction_.initialT_local_flat(),
+                           lo, hi, stageFloorY_.value_or(-1.6));
   }
   gpu::Miniature m;
   m.worldFromVolume = T_flat_local * miniaturePlace_->T_local_volume;

@@ -92,7 +92,8 @@ class XrFrameLoop {
   Result<void> writeCapture(const std::string& dir, const XrFrameState& fs, const XrInputState& in,
                             const XrLoopStats& stats) const;
   // The frame's miniature (empty when hidden or without a volume); places
-  // it on the first call (the floor: STAGE located in LOCAL at `time`).
+  // it on the first call and again when STAGE is first located (the floor:
+  // STAGE located in LOCAL at `time`, tried on every call until it is).
   std::optional<gpu::Miniature> miniature(XrTime time, const glm::dmat4& T_flat_local);
 
   XrProgram& program_;
@@ -111,6 +112,7 @@ class XrFrameLoop {
   std::size_t lastLayerCount_ = 0;
   std::optional<glm::dvec3> miniatureBoxLo_, miniatureBoxHi_;  // the volume's box (physical)
   std::optional<MiniaturePlacement> miniaturePlace_;
+  std::optional<double> stageFloorY_;  // STAGE's floor in LOCAL, once located
   bool miniatureVisible_ = true;
   std::optional<Box> miniatureCrop_;
   std::optional<gpu::Miniature> lastMiniature_;  // the last rendered frame's, for --capture

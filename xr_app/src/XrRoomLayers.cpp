@@ -84,9 +84,13 @@ MiniaturePlacement miniaturePlacement(const glm::dvec3& boxLo, const glm::dvec3&
   // The box's bottom (LOCAL y) and the floor, in volume z.
   const double bottomY = centre.y - 0.5 * s * extent.z;
   const double floorZ = boxLo.z - (bottomY - floorY) / s;
+  const double topZ = boxLo.z - kPedestalGap / s;
+  // A box less than the gap above the floor (or below it) stands on none:
+  // a pedestal from the floor up to its top would be upside down.
+  if (floorZ >= topZ) return p;
   const glm::dvec3 inset = 0.1 * extent;
-  p.pedestal.lo = glm::dvec3(boxLo.x + inset.x, boxLo.y + inset.y, std::min(floorZ, boxLo.z));
-  p.pedestal.hi = glm::dvec3(boxHi.x - inset.x, boxHi.y - inset.y, boxLo.z - kPedestalGap / s);
+  p.pedestal = Box{glm::dvec3(boxLo.x + inset.x, boxLo.y + inset.y, floorZ),
+                   glm::dvec3(boxHi.x - inset.x, boxHi.y - inset.y, topZ)};
   return p;
 }
 

@@ -50,7 +50,7 @@ ImageRGBA laserImage(int width, int height);
 // Where the world-in-miniature stands in LOCAL (pure: no OpenXR types).
 struct MiniaturePlacement {
   glm::dmat4 T_local_volume{1.0};  // volume mm -> LOCAL m, a similarity
-  Box pedestal;                    // volume coordinates (mm)
+  std::optional<Box> pedestal;     // volume coordinates (mm); none: no room under the box
 };
 // The volume's box [boxLo, boxHi] (physical, axis-aligned: the voxel-centre
 // box's bounds) with its z axis up (LOCAL +y, volume x along LOCAL +x),
@@ -58,7 +58,8 @@ struct MiniaturePlacement {
 // kMiniatureRight right of the panel's right edge (the panel placed by
 // T_local_flat, M_flat's box [flatLo, flatHi]) and kMiniatureDrop below the
 // panel's centre; the pedestal below it, from the floor (LOCAL y = floorY)
-// up to kPedestalGap below the box, 80% of its footprint.
+// up to kPedestalGap below the box, 80% of its footprint (none when the
+// box's bottom is less than kPedestalGap above the floor).
 constexpr double kMiniatureSize = 0.35, kMiniatureRight = 0.5, kMiniatureDrop = 0.35;
 constexpr double kPedestalGap = 0.01;
 MiniaturePlacement miniaturePlacement(const glm::dvec3& boxLo, const glm::dvec3& boxHi,
