@@ -317,6 +317,13 @@ TEST_F(XrTablet, SelectModeDragSelectsTheRectangleOnThePanel) {
             6);
   EXPECT_LT(glm::length(clo - box->lo), 0.01);
   EXPECT_LT(glm::length(chi - box->hi), 0.01);
+  // ... and it reached the frame: the captured (last) frame's miniature is
+  // cropped to exactly that box.
+  const json& mini = v.at("miniature");
+  ASSERT_TRUE(mini.at("visible").get<bool>()) << mini.dump();
+  ASSERT_TRUE(mini.contains("crop")) << mini.dump();
+  EXPECT_LT(glm::length(vec3Of(mini.at("crop").at("lo")) - box->lo), 1e-9) << mini.dump();
+  EXPECT_LT(glm::length(vec3Of(mini.at("crop").at("hi")) - box->hi), 1e-9) << mini.dump();
   // The tablet shows the last GPU time: measured (timestamps) by the last frame.
   EXPECT_GT(v.at("gpu_ms_last").get<double>(), 0.0);
   std::printf("[ xr tablet ] the drag selected %zu vertices, expand [0, 2] mm made %zu\n", n, m);
