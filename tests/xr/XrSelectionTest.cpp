@@ -111,7 +111,9 @@ TEST(XrSelection, DragSelectsTheFlatVerticesInsideTheRectangleOfTheHits) {
     };
     const glm::dvec3 ta = onPanel(), tb = onPanel();
     const XrHandPose a = aimFrom(eye, ta);
+    // The overlay before the drag (none before the first: the base, zero).
     std::vector<glm::vec4> before = sc.shell.overlay;
+    if (before.empty()) before.assign(sc.shell.vertexCount(), glm::vec4(0.0f));
     sel.update(aimState(a, 0.0f), sc.T_local_flat);
     sel.update(aimState(a, 1.0f), sc.T_local_flat);
     ASSERT_TRUE(sel.dragging());
@@ -144,7 +146,7 @@ TEST(XrSelection, DragSelectsTheFlatVerticesInsideTheRectangleOfTheHits) {
     for (std::uint32_t v = 0; v < sc.shell.vertexCount(); ++v) {
       const glm::vec4 want = sel.mask()[v] ? XrSelection::kSelected : glm::vec4(0.0f);
       ASSERT_EQ(sc.shell.overlay[v], want) << v;
-      if (!before.empty() && before[v] != sc.shell.overlay[v]) {
+      if (before[v] != sc.shell.overlay[v]) {
         ASSERT_TRUE(v >= r.first && v < r.first + r.count) << v;
       }
     }
