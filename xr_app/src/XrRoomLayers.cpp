@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "interaction/Pointer.hpp"
+
 namespace thinvol::app {
 
 namespace {
@@ -82,9 +84,13 @@ MiniaturePlacement miniaturePlacement(const glm::dvec3& boxLo, const glm::dvec3&
   // The box's bottom (LOCAL y) and the floor, in volume z.
   const double bottomY = centre.y - 0.5 * s * extent.z;
   const double floorZ = boxLo.z - (bottomY - floorY) / s;
+  const double topZ = boxLo.z - kPedestalGap / s;
+  // A box less than the gap above the floor (or below it) stands on none:
+  // a pedestal from the floor up to its top would be upside down.
+  if (floorZ >= topZ) return p;
   const glm::dvec3 inset = 0.1 * extent;
-  p.pedestal.lo = glm::dvec3(boxLo.x + inset.x, boxLo.y + inset.y, std::min(floorZ, boxLo.z));
-  p.pedestal.hi = glm::dvec3(boxHi.x - inset.x, boxHi.y - inset.y, boxLo.z - kPedestalGap / s);
+  p.pedestal = Box{glm::dvec3(boxLo.x + inset.x, boxLo.y + inset.y, floorZ),
+                   glm::dvec3(boxHi.x - inset.x, boxHi.y - inset.y, topZ)};
   return p;
 }
 
@@ -107,15 +113,11 @@ void XrRoomLayers::appendLaser(XrEyeUpload& upload, const XrHandPose& rightAim,
   if (!laser_.hasImage()) laser_.setImage(upload, laserImage(8, 128));
   const glm::dvec3 o = rightAim.pose.position;
   const glm::dvec3 d = glm::normalize(rightAim.pose.orientation * glm::dvec3(0, 0, -1));
-  // The panel's plane: M_flat's z = 0, normal +z, in LOCAL.
-  const glm::dvec3 n = glm::normalize(glm::dmat3(T_local_flat) * glm::dvec3(0, 0, 1));
-  const glm::dvec3 q = glm::dvec3(T_local_flat[3]);
+  // The panel's plane: M_flat's z = 0; the hit back in LOCAL.
   double length = 2.0;
-  const double denom = glm::dot(d, n);
-  if (std::abs(denom) > 1e-9) {
-    const double t = glm::dot(q - o, n) / denom;
-    if (t > 0.0) length = std::min(t, 10.0);
-  }
+  if (const auto hit =
+          interaction::hitPlaneZ0(interaction::pointerFromPose(glm::inverse(T_local_flat), o, d)))
+    length = std::min(glm::length(glm::dvec3(T_local_flat * glm::dvec4(*hit, 1.0)) - o), 10.0);
   // The quad's y along the ray (row 0 of the image at the controller, the
   // top of a quad is +y), z towards the head, x = y × z.
   const glm::dvec3 y = -d;
