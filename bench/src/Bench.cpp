@@ -72,6 +72,7 @@ Result<BenchReport> runBench(const BenchConfig& config) {
   TV_TRY(phase("thin_over_plain", [&] { return runPlainRatio(ctx, out); }));
   TV_TRY(phase("views", [&] { return runViewsRatios(ctx, out); }));
   TV_TRY(phase("external", [&] { return runExternalRatios(ctx, out); }));
+  TV_TRY(phase("miniature", [&] { return runMiniatureRatios(ctx, out); }));
   TV_TRY(phase("ess_context", [&] { return runContextEss(ctx, out); }));
   TV_TRY(phase("stability", [&] { return runStability(ctx, out); }));
   TV_TRY(phase("scaling", [&] { return runScaling(ctx, out); }));
@@ -93,9 +94,14 @@ Result<BenchReport> runBench(const BenchConfig& config) {
       {"thin_over_plain", "no Vulkan device"},
       {"external_over_offscreen", "no Vulkan device"},
       {"two_view_over_two_frames", "no Vulkan device"},
+      {"miniature_over_thin", "no Vulkan device"},
+      {"miniature_offscreen_over_thin", "no Vulkan device"},
   };
-  for (const auto& [name, why] : missing)
-    if (!out["ratios"].contains(name)) out["ratios_not_measured"][name] = why;
+  for (const auto& [name, why] : missing) {
+    const bool said =
+        out.contains("ratios_not_measured") && out["ratios_not_measured"].contains(name);
+    if (!out["ratios"].contains(name) && !said) out["ratios_not_measured"][name] = why;
+  }
   if (ctx.gpu) {
     out["validation"] = {{"warnings", ctx.gpu->instance().warningCount()},
                          {"errors", ctx.gpu->instance().errorCount()}};

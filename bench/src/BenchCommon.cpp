@@ -98,19 +98,21 @@ Result<Timing> timeRender(gpu::Renderer& renderer, const GpuRender& render, int 
   return t;
 }
 
-Result<std::pair<Timing, Timing>> timeRenderPair(gpu::Renderer& renderer, const GpuRender& a,
-                                                 const GpuRender& b, int warmup, int repeats) {
-  CHECK(repeats > 0);
-  // Alternating a, b, a, b, ...: both see the same machine load and caches,
-  // so that their ratio is as fair as one run can make it.
-  std::vector<double> gpu[2], wall[2];
-  Timing t[2];
+Result<std::vector<Timing>> timeRenderRounds(gpu::Renderer& renderer,
+                                             std::span<const GpuRender> renders, int warmup,
+                                             int repeats) {
+  CHECK(repeats > 0 && !renders.empty());
+  // In rounds a, b, c, a, b, c, ...: all see the same machine load and
+  // caches, so that their ratios are as fair as one run can make them.
+  const std::size_t n = renders.size();
+  std::vector<std::vector<double>> gpu(n), wall(n);
+  std::vector<Timing> t(n);
   for (int i = 0; i < warmup + repeats; ++i)
-    for (int k = 0; k < 2; ++k) {
+    for (std::size_t k = 0; k < n; ++k) {
       gpu::GpuRenderStats stats;
       renderer.invalidate();
       auto t0 = std::chrono::steady_clock::now();
-      auto image = (k == 0 ? a : b)(&stats);
+      auto image = renders[k](&stats);
       auto t1 = std::chrono::steady_clock::now();
       if (!image) return image.error();
       if (i < warmup) continue;
@@ -118,11 +120,19 @@ Result<std::pair<Timing, Timing>> timeRenderPair(gpu::Renderer& renderer, const 
       wall[k].push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
       if (i + 1 == warmup + repeats) t[k].image = std::move(*image);
     }
-  for (int k = 0; k < 2; ++k) {
+  for (std::size_t k = 0; k < n; ++k) {
     t[k].gpuMs = gpu[k].empty() ? -1.0 : median(gpu[k]);
     t[k].frameMs = median(wall[k]);
   }
-  return std::pair<Timing, Timing>(std::move(t[0]), std::move(t[1]));
+  return t;
+}
+
+Result<std::pair<Timing, Timing>> timeRenderPair(gpu::Renderer& renderer, const GpuRender& a,
+                                                 const GpuRender& b, int warmup, int repeats) {
+  const GpuRender both[] = {a, b};
+  auto t = timeRenderRounds(renderer, both, warmup, repeats);
+  if (!t) return t.error();
+  return std::pair<Timing, Timing>(std::move((*t)[0]), std::move((*t)[1]));
 }
 
 nlohmann::json psnrOf(double rmse) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,11 @@ Result<Timing> timeRender(gpu::Renderer& renderer, const GpuRender& render, int 
 // Two renders timed alternately (for a ratio measured side by side).
 Result<std::pair<Timing, Timing>> timeRenderPair(gpu::Renderer& renderer, const GpuRender& a,
                                                  const GpuRender& b, int warmup, int repeats);
+// Several renders timed in rounds (a, b, c, a, b, c, ...; ratios of any two
+// measured side by side).
+Result<std::vector<Timing>> timeRenderRounds(gpu::Renderer& renderer,
+                                             std::span<const GpuRender> renders, int warmup,
+                                             int repeats);
 
 double median(std::vector<double> v);
 
@@ -99,6 +105,7 @@ Result<void> runSweeps(BenchContext& ctx, nlohmann::json& out, std::string& csv)
 Result<void> runPlainRatio(BenchContext& ctx, nlohmann::json& out);
 Result<void> runViewsRatios(BenchContext& ctx, nlohmann::json& out);
 Result<void> runExternalRatios(BenchContext& ctx, nlohmann::json& out);
+Result<void> runMiniatureRatios(BenchContext& ctx, nlohmann::json& out);
 Result<void> runContextEss(BenchContext& ctx, nlohmann::json& out);
 Result<void> runStability(BenchContext& ctx, nlohmann::json& out);
 Result<void> runScaling(BenchContext& ctx, nlohmann::json& out);

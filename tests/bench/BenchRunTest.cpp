@@ -1,7 +1,7 @@
 // `thinvol bench --tiny` as a user runs it: the JSON follows issue 6's
-// schema (and the ratios added since: external images, two-view frames), the
-// stress test finds no non-finite value, errors fall as the step shrinks,
-// and the run leaves no validation message.
+// schema (and the ratios added since: external images, two-view frames, the
+// world-in-miniature), the stress test finds no non-finite value, errors
+// fall as the step shrinks, and the run leaves no validation message.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -81,6 +81,27 @@ TEST_F(BenchRun, TinyRunFollowsTheSchema) {
                           "two_one_view_frames_ms", "reused_copied_ms", "reused_drawn_ms"})
     EXPECT_GT(ext[key].get<double>(), 0.0) << key << " in " << ext.dump();
   EXPECT_EQ(ext["views"], 2);
+
+  // The world-in-miniature on screen, off screen and behind the eyes, each
+  // against the thin frame alone; each frame took its path (composited or not).
+  for (const char* key :
+       {"miniature_over_thin", "miniature_offscreen_over_thin", "miniature_behind_over_thin"})
+    EXPECT_GT(d["ratios"][key].get<double>(), 0.0) << key;
+  const auto& mini = d["miniature_detail"];
+  for (const char* key :
+       {"thin_gpu_ms", "miniature_gpu_ms", "offscreen_gpu_ms", "behind_gpu_ms", "thin_frame_ms",
+        "miniature_frame_ms", "offscreen_frame_ms", "behind_frame_ms"}) {
+    ASSERT_TRUE(mini.contains(key)) << key << " in " << mini.dump();
+    EXPECT_GT(mini[key].get<double>(), 0.0) << key << " in " << mini.dump();
+  }
+  for (const char* key : {"views", "on_screen_composited", "offscreen_composited",
+                          "behind_composited", "miniature_area_fraction"})
+    ASSERT_TRUE(mini.contains(key)) << key << " in " << mini.dump();
+  EXPECT_EQ(mini["views"], 2);
+  EXPECT_EQ(mini["on_screen_composited"], true);
+  EXPECT_EQ(mini["offscreen_composited"], false);
+  EXPECT_GT(mini["miniature_area_fraction"].get<double>(), 0.01) << mini.dump();
+  EXPECT_LT(mini["miniature_area_fraction"].get<double>(), 0.5) << mini.dump();
 
   // The brush evaluation (issue 4) over 10 k, 100 k and 1 M vertices.
   ASSERT_EQ(d["brush"].size(), 3u);
