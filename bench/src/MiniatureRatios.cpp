@@ -1,9 +1,10 @@
-// miniature_over_thin and miniature_offscreen_over_thin: what the
-// world-in-miniature (Frame::miniature) costs a thin frame, on the XR app's
-// stereo pair (320 × 240 per eye, 64 mm apart; 64 × 48 in --tiny) of the
-// scroll's thin view, GPU timestamps (FrameStats::gpuMs), each frame
-// rendered (invalidate) and timed alternately with the same frame without
-// the miniature:
+// miniature_over_thin, miniature_offscreen_over_thin and
+// miniature_behind_over_thin: what the world-in-miniature (Frame::miniature)
+// costs a thin frame, on the XR app's stereo pair (320 × 240 per eye, 64 mm
+// apart; 64 × 48 in --tiny) of the scroll's thin view, GPU timestamps
+// (FrameStats::gpuMs), each frame rendered (invalidate); the frame without
+// the miniature and the three with it timed in rounds (a, b, c, d, a, ...),
+// each ratio over the frame without:
 // - on screen: the volume scaled to a third of the panel's width, beside
 //   the panel's right edge and below its middle, upright (volume z up, as
 //   the XR app's miniaturePlacement), on a pedestal, its outline drawn, in
