@@ -12,10 +12,10 @@
 // - off screen: the same miniature far right of both views, in front of the
 //   eyes (the cheap path: the thin frame alone, FrameStats::
 //   miniatureComposited false); should be about 1;
-// - behind the eyes (miniature_behind_over_thin): box and pedestal behind
-//   both eyes. The renderer takes a box corner at or behind an eye for the
-//   whole image, so this one is composited over every pixel (the detail's
-//   behind_composited says which path it took).
+// - behind the eyes (miniature_behind_over_thin): box and pedestal wholly
+//   behind both eyes' planes (a user turned away): the cheap path too
+//   (the detail's behind_composited says which path it took); should be
+//   about 1.
 // A frame beside the panel not composited, or one off screen composited,
 // is an Internal error.
 #include <algorithm>

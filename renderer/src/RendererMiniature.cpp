@@ -101,10 +101,22 @@ VkRect2D screenArea(const Frame& frame, std::span<const Corners> boxes) {
   double x0 = W, y0 = H, x1 = 0.0, y1 = 0.0;  // the union over views
   for (const Camera& c : frame.views) {
     double vx0 = -1.0, vy0 = -1.0, vx1 = W + 1.0, vy1 = H + 1.0;  // the intersection over boxes
+    const bool perspective = c.kind == Camera::Kind::Perspective;
     for (const Corners& box : boxes) {
+      Corners world;
+      for (std::size_t k = 0; k < box.size(); ++k)
+        world[k] = glm::dvec3(m.worldFromVolume * glm::dvec4(box[k], 1.0));
+      // Wholly behind the eye's plane: no pixel ray (forward component > 0)
+      // reaches it, the box is not in this view (a user turned away).
+      if (perspective && std::all_of(world.begin(), world.end(), [&](const glm::dvec3& w) {
+            return glm::dot(w - c.eye, c.forward()) <= 0.0;
+          })) {
+        vx1 = -2.0;  // empty: the intersection over boxes is empty too
+        break;
+      }
       glm::dvec2 lo(1e300), hi(-1e300);
-      for (const glm::dvec3& p : box) {
-        const glm::dvec2 q = c.project(glm::dvec3(m.worldFromVolume * glm::dvec4(p, 1.0)));
+      for (const glm::dvec3& w : world) {
+        const glm::dvec2 q = c.project(w);
         if (!std::isfinite(q.x) || !std::isfinite(q.y)) return whole;
         lo = glm::min(lo, q);
         hi = glm::max(hi, q);

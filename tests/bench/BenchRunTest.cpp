@@ -100,6 +100,7 @@ TEST_F(BenchRun, TinyRunFollowsTheSchema) {
   EXPECT_EQ(mini["views"], 2);
   EXPECT_EQ(mini["on_screen_composited"], true);
   EXPECT_EQ(mini["offscreen_composited"], false);
+  EXPECT_EQ(mini["behind_composited"], false);  // wholly behind the eyes' planes
   EXPECT_GT(mini["miniature_area_fraction"].get<double>(), 0.01) << mini.dump();
   EXPECT_LT(mini["miniature_area_fraction"].get<double>(), 0.5) << mini.dump();
 

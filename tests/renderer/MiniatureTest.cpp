@@ -172,6 +172,15 @@ TEST_F(MiniatureTest, OffScreenAndAroundTheEye) {
   // The cheap path: the thin pass straight into the target.
   EXPECT_FALSE(stats_.miniatureComposited);
   EXPECT_EQ(stats_.miniatureArea, glm::ivec4(0));
+  // Behind the eye's plane (the user turned away): the cheap path too.
+  {
+    const Miniature behind =
+        miniature(placement(cam_.eye + 1.5 * h_ * (cam_.eye - cam_.target) /
+                                           glm::length(cam_.eye - cam_.target),
+                            0.6 * h_, tilt()));
+    EXPECT_EQ(compareImages(withMiniature(behind), thin).maxAbs, 0.0);
+    EXPECT_FALSE(stats_.miniatureComposited) << "wholly behind the eye";
+  }
   // Off screen but for its pedestal, reaching back under the panel: composited.
   {
     Miniature ped = miniature(placement(at(6.0, -1.2, 0.0), 0.6 * h_, glm::dmat4(1.0)));
