@@ -34,13 +34,7 @@ CompositePass::CompositePass(const Device& device, MemoryAllocator& allocator, V
   vert_ = shaderModule(device, composite_vert_spv, sizeof(composite_vert_spv), "composite.vert");
   frag_ = shaderModule(device, composite_frag_spv, sizeof(composite_frag_spv), "composite.frag");
   // texelFetch only; the sampler is required by the descriptor type.
-  VkSamplerCreateInfo si{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
-  si.magFilter = si.minFilter = VK_FILTER_NEAREST;
-  si.addressModeU = si.addressModeV = si.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-  VkSampler sampler = VK_NULL_HANDLE;
-  CHECK_VK(vkCreateSampler(device.handle(), &si, nullptr, &sampler));
-  sampler_ = DeviceHandle<VkSampler>(device.handle(), sampler, vkDestroySampler);
-  device.setName(sampler, VK_OBJECT_TYPE_SAMPLER, "composite sampler");
+  sampler_ = nearestSampler(device, "composite sampler");
 
   uniforms_ =
       Buffer::create(device, allocator, sizeof(CompositeUniforms),

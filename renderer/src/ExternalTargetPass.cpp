@@ -34,13 +34,7 @@ ExternalTargetPass::ExternalTargetPass(const Device& device, MemoryAllocator& al
   vert_ = shaderModule(device, present_vert_spv, sizeof(present_vert_spv), "present.vert");
   frag_ = shaderModule(device, present_frag_spv, sizeof(present_frag_spv), "present.frag");
   // texelFetch only; the sampler is required by the descriptor type.
-  VkSamplerCreateInfo si{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
-  si.magFilter = si.minFilter = VK_FILTER_NEAREST;
-  si.addressModeU = si.addressModeV = si.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-  VkSampler sampler = VK_NULL_HANDLE;
-  CHECK_VK(vkCreateSampler(device.handle(), &si, nullptr, &sampler));
-  sampler_ = DeviceHandle<VkSampler>(device.handle(), sampler, vkDestroySampler);
-  device.setName(sampler, VK_OBJECT_TYPE_SAMPLER, "external target sampler");
+  sampler_ = nearestSampler(device, "external target sampler");
 }
 
 ExternalTargetPass::~ExternalTargetPass() = default;

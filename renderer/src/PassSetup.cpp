@@ -80,6 +80,16 @@ void MultiviewInfo::apply(VkRenderPassCreateInfo& create, std::uint32_t viewMask
   create.pNext = &info;
 }
 
+DeviceHandle<VkSampler> nearestSampler(const Device& device, const std::string& name) {
+  VkSamplerCreateInfo si{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+  si.magFilter = si.minFilter = VK_FILTER_NEAREST;
+  si.addressModeU = si.addressModeV = si.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  VkSampler sampler = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateSampler(device.handle(), &si, nullptr, &sampler));
+  device.setName(sampler, VK_OBJECT_TYPE_SAMPLER, name.c_str());
+  return DeviceHandle<VkSampler>(device.handle(), sampler, vkDestroySampler);
+}
+
 DeviceHandle<VkFramebuffer> framebuffer(const Device& device, VkRenderPass renderPass,
                                         std::span<const VkImageView> views, int width, int height,
                                         const std::string& name) {

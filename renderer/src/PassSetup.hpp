@@ -47,6 +47,10 @@ struct MultiviewInfo {
   void apply(VkRenderPassCreateInfo& create, std::uint32_t viewMask, std::uint32_t subpasses);
 };
 
+// A nearest-filtering, clamp-to-edge sampler (named): what a
+// COMBINED_IMAGE_SAMPLER descriptor read only by texelFetch needs.
+DeviceHandle<VkSampler> nearestSampler(const Device& device, const std::string& name);
+
 // A framebuffer over the given views (named).
 DeviceHandle<VkFramebuffer> framebuffer(const Device& device, VkRenderPass renderPass,
                                         std::span<const VkImageView> views, int width, int height,
