@@ -178,21 +178,12 @@ VkPipeline ClassicalPass::makePipeline(bool surface, bool manualFilter, bool mul
   // Specialisation constants 0 and 1 of volume_sampling.glsl (VolumeBindings.hpp).
   VolumeSpecialization specialization(manualFilter, pieces_);
   const VkSpecializationInfo& spec = specialization.info;
-  std::array<VkPipelineShaderStageCreateInfo, 3> stages{};
-  stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-  stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
-  stages[0].module = surface ? surfaceVert_.get() : volumeVert_.get();
-  stages[0].pName = "main";
-  stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-  stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
-  stages[1].module = surface ? surfaceFrag_.get() : volumeFrag_.get();
-  stages[1].pName = "main";
-  if (!surface) stages[1].pSpecializationInfo = &spec;
-  // The surface's geometry stage: each triangle's corners in pixels (wireframe).
-  stages[2] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-  stages[2].stage = VK_SHADER_STAGE_GEOMETRY_BIT;
-  stages[2].module = surfaceGeom_.get();
-  stages[2].pName = "main";
+  const std::array<VkPipelineShaderStageCreateInfo, 3> stages{
+      shaderStage(VK_SHADER_STAGE_VERTEX_BIT, surface ? surfaceVert_.get() : volumeVert_.get()),
+      shaderStage(VK_SHADER_STAGE_FRAGMENT_BIT, surface ? surfaceFrag_.get() : volumeFrag_.get(),
+                  surface ? nullptr : &spec),
+      // The surface's geometry stage: each triangle's corners in pixels (wireframe).
+      shaderStage(VK_SHADER_STAGE_GEOMETRY_BIT, surfaceGeom_.get())};
 
   // The surface reads the curved position of stream 0 and the overlay of
   // stream 1; the full-screen quad has no vertex input.

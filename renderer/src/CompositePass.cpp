@@ -65,15 +65,9 @@ void CompositePass::setUniforms(const CompositeUniforms& u) {
 VkPipeline CompositePass::pipeline(bool multiview) {
   DeviceHandle<VkPipeline>& slot = pipelines_[multiview ? 1 : 0];
   if (slot) return slot.get();
-  std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
-  stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-  stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
-  stages[0].module = vert_.get();
-  stages[0].pName = "main";
-  stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-  stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
-  stages[1].module = frag_.get();
-  stages[1].pName = "main";
+  const std::array<VkPipelineShaderStageCreateInfo, 2> stages{
+      shaderStage(VK_SHADER_STAGE_VERTEX_BIT, vert_.get()),
+      shaderStage(VK_SHADER_STAGE_FRAGMENT_BIT, frag_.get())};
   VkPipelineVertexInputStateCreateInfo vi{
       VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
   const FixedPipelineState fixed;

@@ -71,16 +71,9 @@ const ExternalTargetPass::FormatPipeline& ExternalTargetPass::formatPipeline(VkF
   VkBool32 decode = isSrgb(format) ? VK_TRUE : VK_FALSE;
   VkSpecializationMapEntry entry{0, 0, sizeof(VkBool32)};
   VkSpecializationInfo spec{1, &entry, sizeof(decode), &decode};
-  std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
-  stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-  stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
-  stages[0].module = vert_.get();
-  stages[0].pName = "main";
-  stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-  stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
-  stages[1].module = frag_.get();
-  stages[1].pName = "main";
-  stages[1].pSpecializationInfo = &spec;
+  const std::array<VkPipelineShaderStageCreateInfo, 2> stages{
+      shaderStage(VK_SHADER_STAGE_VERTEX_BIT, vert_.get()),
+      shaderStage(VK_SHADER_STAGE_FRAGMENT_BIT, frag_.get(), &spec)};
   VkPipelineVertexInputStateCreateInfo vi{
       VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
   const FixedPipelineState fixed;

@@ -80,6 +80,16 @@ void MultiviewInfo::apply(VkRenderPassCreateInfo& create, std::uint32_t viewMask
   create.pNext = &info;
 }
 
+VkPipelineShaderStageCreateInfo shaderStage(VkShaderStageFlagBits stage, VkShaderModule module,
+                                            const VkSpecializationInfo* spec) {
+  VkPipelineShaderStageCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  info.stage = stage;
+  info.module = module;
+  info.pName = "main";
+  info.pSpecializationInfo = spec;
+  return info;
+}
+
 DeviceHandle<VkSampler> nearestSampler(const Device& device, const std::string& name) {
   VkSamplerCreateInfo si{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
   si.magFilter = si.minFilter = VK_FILTER_NEAREST;

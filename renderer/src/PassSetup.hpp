@@ -47,6 +47,10 @@ struct MultiviewInfo {
   void apply(VkRenderPassCreateInfo& create, std::uint32_t viewMask, std::uint32_t subpasses);
 };
 
+// One pipeline stage: the module's "main", with optional specialisation.
+VkPipelineShaderStageCreateInfo shaderStage(VkShaderStageFlagBits stage, VkShaderModule module,
+                                            const VkSpecializationInfo* spec = nullptr);
+
 // A nearest-filtering, clamp-to-edge sampler (named): what a
 // COMBINED_IMAGE_SAMPLER descriptor read only by texelFetch needs.
 DeviceHandle<VkSampler> nearestSampler(const Device& device, const std::string& name);

@@ -68,16 +68,9 @@ VkPipeline ThinPass::pipeline(bool manualFilter, bool multiview) {
   // Specialisation constants 0 and 1 (VolumeBindings.hpp).
   VolumeSpecialization specialization(manualFilter, pieces_);
   const VkSpecializationInfo& spec = specialization.info;
-  std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
-  stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-  stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
-  stages[0].module = vert_.get();
-  stages[0].pName = "main";
-  stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-  stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
-  stages[1].module = frag_.get();
-  stages[1].pName = "main";
-  stages[1].pSpecializationInfo = &spec;
+  const std::array<VkPipelineShaderStageCreateInfo, 2> stages{
+      shaderStage(VK_SHADER_STAGE_VERTEX_BIT, vert_.get()),
+      shaderStage(VK_SHADER_STAGE_FRAGMENT_BIT, frag_.get(), &spec)};
 
   // Two streams: geometry + frame (edited with M_curv), front/back + overlay.
   std::array<VkVertexInputBindingDescription, 2> vb{{
