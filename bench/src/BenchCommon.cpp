@@ -69,6 +69,16 @@ BenchSizes sizesFor(const BenchConfig& config) {
   return s;
 }
 
+Result<GpuScene> loadGpuScene(gpu::Renderer& renderer, std::string_view phantom) {
+  auto ph = makePhantom(phantom);
+  if (!ph) return ph.error();
+  Shell shell = Shell::build(ph->mesh, ph->meta.front, ph->meta.back);
+  GpuScene scene{std::move(*ph), std::move(shell)};
+  TV_TRY(renderer.setVolume(scene.phantom.volume));
+  TV_TRY(renderer.setShell(scene.shell));
+  return scene;
+}
+
 double median(std::vector<double> v) {
   CHECK(!v.empty());
   std::sort(v.begin(), v.end());

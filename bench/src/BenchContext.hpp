@@ -6,6 +6,7 @@
 #include <functional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -15,7 +16,9 @@
 #include "scene/Camera.hpp"
 #include "scene/Image.hpp"
 #include "scene/Mesh.hpp"
+#include "scene/Phantoms.hpp"
 #include "scene/RenderParams.hpp"
+#include "scene/Shell.hpp"
 #include "scene/Volume.hpp"
 
 namespace thinvol::bench {
@@ -101,6 +104,14 @@ ImageGray8 downsampleMask(const ImageGray8& mask, int width, int height);
 double renderIou(const ImageRGBA& image, const ImageGray8& truth);
 
 // Parts of the bench (each fills its own key of the report).
+// A phantom with its shell (at the phantom's ray lengths), both set on
+// the renderer: the scene most ratio parts time.
+struct GpuScene {
+  Phantom phantom;
+  Shell shell;
+};
+Result<GpuScene> loadGpuScene(gpu::Renderer& renderer, std::string_view phantom);
+
 Result<void> runSweeps(BenchContext& ctx, nlohmann::json& out, std::string& csv);
 Result<void> runPlainRatio(BenchContext& ctx, nlohmann::json& out);
 Result<void> runViewsRatios(BenchContext& ctx, nlohmann::json& out);

@@ -12,11 +12,9 @@ namespace thinvol::bench {
 
 Result<void> runContextEss(BenchContext& ctx, nlohmann::json& out) {
   if (!ctx.gpu) return {};
-  auto ph = makePhantom("scroll");
-  if (!ph) return ph.error();
-  Shell shell = Shell::build(ph->mesh, ph->meta.front, ph->meta.back);
-  TV_TRY(ctx.gpu->setVolume(ph->volume));
-  TV_TRY(ctx.gpu->setShell(shell));
+  auto scene = loadGpuScene(*ctx.gpu, "scroll");
+  if (!scene) return scene.error();
+  const Phantom* ph = &scene->phantom;
   const int side = ctx.sizes.table1Side;
   Camera cam = contextCamera(ph->volume, side, side * 3 / 4);
   RenderParams p;

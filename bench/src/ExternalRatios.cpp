@@ -52,11 +52,10 @@ Result<std::pair<double, double>> reusedFrameMs(gpu::Renderer& r, const gpu::Fra
 Result<void> runExternalRatios(BenchContext& ctx, nlohmann::json& out) {
   if (!ctx.gpu) return {};
   gpu::Renderer& r = *ctx.gpu;
-  auto ph = makePhantom("scroll");
-  if (!ph) return ph.error();
-  Shell shell = Shell::build(ph->mesh, ph->meta.front, ph->meta.back);
-  TV_TRY(r.setVolume(ph->volume));
-  TV_TRY(r.setShell(shell));
+  auto scene = loadGpuScene(r, "scroll");
+  if (!scene) return scene.error();
+  const Phantom* ph = &scene->phantom;
+  Shell& shell = scene->shell;
 
   // The XR app's eye size (320 × 240, `thinvol xr`'s default) but in --tiny.
   const int w = ctx.config.size == BenchSize::Tiny ? 64 : 320, h = w * 3 / 4;

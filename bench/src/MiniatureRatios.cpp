@@ -45,11 +45,10 @@ glm::dmat4 uprightPlacement(const glm::dvec3& lo, const glm::dvec3& hi, double s
 Result<void> runMiniatureRatios(BenchContext& ctx, nlohmann::json& out) {
   if (!ctx.gpu) return {};
   gpu::Renderer& r = *ctx.gpu;
-  auto ph = makePhantom("scroll");
-  if (!ph) return ph.error();
-  Shell shell = Shell::build(ph->mesh, ph->meta.front, ph->meta.back);
-  TV_TRY(r.setVolume(ph->volume));
-  TV_TRY(r.setShell(shell));
+  auto scene = loadGpuScene(r, "scroll");
+  if (!scene) return scene.error();
+  const Phantom* ph = &scene->phantom;
+  Shell& shell = scene->shell;
 
   glm::dvec3 flo, fhi;
   shell.flatBounds(flo, fhi);

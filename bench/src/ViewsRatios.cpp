@@ -15,11 +15,10 @@ namespace thinvol::bench {
 
 Result<void> runViewsRatios(BenchContext& ctx, nlohmann::json& out) {
   if (!ctx.gpu) return {};
-  auto ph = makePhantom("scroll");
-  if (!ph) return ph.error();
-  Shell shell = Shell::build(ph->mesh, ph->meta.front, ph->meta.back);
-  TV_TRY(ctx.gpu->setVolume(ph->volume));
-  TV_TRY(ctx.gpu->setShell(shell));
+  auto scene = loadGpuScene(*ctx.gpu, "scroll");
+  if (!scene) return scene.error();
+  const Phantom* ph = &scene->phantom;
+  Shell& shell = scene->shell;
 
   // A stereo pair looking at M_flat's centre from 1.2 of its width away.
   glm::dvec3 lo, hi;
