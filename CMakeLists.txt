@@ -33,6 +33,11 @@ find_package(Eigen3 3.3 CONFIG REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+# Chunked volume sources: Zarr codecs, HTTP(S), lazy TIFF reads.
+pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(CURL REQUIRED IMPORTED_TARGET libcurl)
+pkg_check_modules(TIFF REQUIRED IMPORTED_TARGET libtiff-4)
 find_package(Vulkan REQUIRED)
 
 add_subdirectory(scene)

@@ -8,6 +8,7 @@ target_compile_definitions(thinvol_scene PUBLIC GLM_ENABLE_EXPERIMENTAL)
 target_link_libraries(thinvol_scene
   PUBLIC glm::glm Threads::Threads
   PRIVATE thinvol_warnings OpenMeshCore nlohmann_json::nlohmann_json PkgConfig::STB ZLIB::ZLIB Eigen3::Eigen
+          PkgConfig::BLOSC PkgConfig::ZSTD PkgConfig::CURL PkgConfig::TIFF
           ${ITK_LIBRARIES} ${CMAKE_DL_LIBS})
 # ITK's headers only where ITK is used (VolumeIO*.cpp), as SYSTEM to keep our warnings clean.
 target_include_directories(thinvol_scene SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})

@@ -19,6 +19,8 @@ packages=(
   libopenxr-dev libopenxr-loader1 openxr-layer-corevalidation
   vulkan-validationlayers libglfw3-dev libimgui-dev libgtest-dev libgmock-dev
   libcli11-dev libnanoflann-dev nlohmann-json3-dev libtomlplusplus-dev libstb-dev
+  # chunked volumes: codecs, HTTP, lazy TIFF; python3-zarr writes the Zarr v2 test fixtures
+  libblosc-dev libzstd-dev libcurl4-openssl-dev libtiff-dev python3-zarr python3-numcodecs python3-tifffile
   xvfb xauth xdotool python3 python3-matplotlib python3-numpy
   # Monado build dependencies (see shared/docs/monado-on-bookworm.md)
   libx11-dev libx11-xcb-dev libxrandr-dev libxcb-randr0-dev libcjson-dev
@@ -29,14 +31,28 @@ missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
 if [ ${#missing[@]} -gt 0 ]; then
-  sudo=""
-  [ "$(id -u)" -eq 0 ] || sudo="sudo"
   log "installing ${#missing[@]} Debian packages: ${missing[*]}"
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 else
   log "Debian packages present"
+fi
+
+# --- zarrita (npm) -----------------------------------------------------------
+# The independent Zarr v3 implementation (with sharding) the tests compare our
+# reader and writer with, run under Debian's nodejs.
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  log "installing nodejs and npm"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends nodejs npm >/dev/null
+fi
+if [ ! -f "$deps/npm/node_modules/zarrita/package.json" ]; then
+  log "installing zarrita into .deps/npm"
+  mkdir -p "$deps/npm"
+  npm install --prefix "$deps/npm" --no-audit --no-fund --loglevel=error zarrita@0.7.7 @zarrita/storage@0.2.1 >/dev/null
 fi
 
 # --- Monado -----------------------------------------------------------------

@@ -29,6 +29,7 @@
 #include <itkNrrdImageIO.h>
 #include <itkTIFFImageIO.h>
 
+#include "SourceFactories.hpp"
 #include "VolumeIOInternal.hpp"
 #include "scene/VolumeIO.hpp"
 
@@ -548,9 +549,30 @@ Result<Volume> loadFile(const std::filesystem::path& path, const VolumeLoadOptio
 
 }  // namespace
 
+namespace {
+
+// A chunked store read whole: the level asked for, within the budget.
+Result<Volume> loadZarrLevel(const std::string& where, const VolumeLoadOptions& options) {
+  auto source = source::openZarr(where, SourceOptions{});
+  if (!source.ok()) return source.error();
+  VolumeSource& s = **source;
+  if (options.level < 0 || options.level >= s.levelCount())
+    return badInput(where, "level " + std::to_string(options.level) + " does not exist (the store has " +
+                               std::to_string(s.levelCount()) + ", 0 = finest)");
+  const std::uint64_t budget = options.maxMemoryBytes ? options.maxMemoryBytes : defaultMemoryBudget();
+  auto volume = s.readLevel(options.level, budget);
+  if (!volume.ok() && volume.error().code == ErrorCode::Unsupported && options.level + 1 < s.levelCount())
+    return Error{ErrorCode::Unsupported, where,
+                 volume.error().what + "; a coarser level may fit (--level " + std::to_string(options.level + 1) + ")"};
+  return volume;
+}
+
+}  // namespace
+
 Result<Volume> loadVolume(const std::filesystem::path& path, const VolumeLoadOptions& options) {
   const std::string where = path.string();
   try {
+    if (!options.raw && source::looksLikeZarr(where)) return loadZarrLevel(where, options);
     registerItkFactories();
     std::error_code ec;
     std::filesystem::file_status st = std::filesystem::status(path, ec);

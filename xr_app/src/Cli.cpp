@@ -38,6 +38,7 @@ int runCli(int argc, char** argv) {
   add(addExportCommand(app, g));
   add(addApplyCommand(app, g));
   add(addBenchCommand(app, g));
+  add(addConvertCommand(app, g));
   add(addDesktopCommand(app, g));
   add(addXrCommand(app, g));
   try {

@@ -24,6 +24,8 @@ CommandRun addFlattenCommand(CLI::App& app, const GlobalOptions& g);
 CommandRun addExportCommand(CLI::App& app, const GlobalOptions& g);
 CommandRun addApplyCommand(CLI::App& app, const GlobalOptions& g);
 CommandRun addBenchCommand(CLI::App& app, const GlobalOptions& g);
+// thinvol convert: a volume into an OME-Zarr store (ConvertCommand.cpp).
+CommandRun addConvertCommand(CLI::App& app, const GlobalOptions& g);
 CommandRun addDesktopCommand(CLI::App& app, const GlobalOptions& g);
 // `thinvol` with no subcommand: the main job on the built-in demo — XR if a
 // runtime answers, else the desktop window if a display exists, else

@@ -44,12 +44,17 @@ void addSceneInputOptions(CLI::App& cmd, SceneInputOptions& o) {
   cmd.add_option("--max-memory", o.maxMemory,
                  "Memory budget for the volume, e.g. 8G (default: half of physical memory)")
       ->group("Data");
+  cmd.add_option("--level", o.level,
+                 "OME-Zarr stores: the resolution level to read (0 = finest)")
+      ->check(CLI::Range(0, 63))
+      ->group("Data");
 }
 
 namespace {
 
 Result<VolumeLoadOptions> volumeOptions(const SceneInputOptions& o) {
   VolumeLoadOptions vo;
+  vo.level = o.level;
   if (!o.maxMemory.empty()) {
     auto bytes = parseByteSize(o.maxMemory);
     if (!bytes || *bytes == 0)

@@ -28,6 +28,7 @@ struct SceneInputOptions {
   std::uint64_t rawHeaderBytes = 0;
   bool bigEndian = false;
   std::string maxMemory;
+  int level = 0;  // OME-Zarr: the level read
   // M_curv alone (no --flat, no --flat-from-uv): flattened on load with
   // ARAP; --save-flat writes the M_flat in use (flattened or given).
   std::string saveFlat;

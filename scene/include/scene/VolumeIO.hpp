@@ -1,6 +1,7 @@
 // Volume files through ITK: NRRD (raw, gzip), NIfTI-1 (.nii, .nii.gz),
 // MetaImage (.mha/.mhd), TIFF (a folder of 2-D slices or one multi-page file),
-// DICOM series (a folder), and raw with explicit dimensions.
+// DICOM series (a folder), and raw with explicit dimensions; OME-Zarr / Zarr
+// stores are read one level whole here (VolumeSource reads them lazily).
 //
 // Sizes declared by a header are checked before anything is allocated:
 // against the bytes the file(s) can hold (uncompressed data must be present;
@@ -35,6 +36,7 @@ struct RawVolumeSpec {
 struct VolumeLoadOptions {
   std::optional<RawVolumeSpec> raw;  // set: read the file as raw voxels
   std::uint64_t maxMemoryBytes = 0;  // 0: defaultMemoryBudget()
+  int level = 0;  // multiscale stores (OME-Zarr): the level read, 0 = finest
 };
 
 // Half of the physical memory of this machine.
