@@ -1,13 +1,64 @@
 // thinvol check: validates the inputs and prints a summary (spec §2).
 #include <algorithm>
 #include <cstdio>
+#include <string>
 
 #include "Commands.hpp"
 #include "SceneInputs.hpp"
 #include "scene/Curvature.hpp"
+#include "scene/Residency.hpp"
 #include "scene/Shell.hpp"
 
 namespace thinvol::app {
+namespace {
+
+// The GPU brick size the streaming renderer uploads.
+constexpr int kStreamBrick = 32;
+
+std::string mib(std::uint64_t bytes) {
+  char buf[32];
+  if (bytes >= (std::uint64_t(1) << 30))
+    std::snprintf(buf, sizeof buf, "%.2f GiB", double(bytes) / double(1 << 30));
+  else
+    std::snprintf(buf, sizeof buf, "%.1f MiB", double(bytes) / double(1 << 20));
+  return buf;
+}
+
+// A chunked source, described from its metadata alone (nothing read).
+void printSource(const VolumeSource& src) {
+  const SourceLevel& l0 = src.level(0);
+  std::printf("volume %s\n", src.name().c_str());
+  std::printf("  format       %s (read lazily)\n", src.format().c_str());
+  std::printf("  dimensions   %d x %d x %d (%s), %s\n", l0.dims.x, l0.dims.y, l0.dims.z,
+              std::string(toString(src.type())).c_str(),
+              mib(l0.voxelCount() * bytesPerVoxel(src.type())).c_str());
+  std::printf("  spacing      %g, %g, %g mm\n", l0.spacing.x, l0.spacing.y, l0.spacing.z);
+  std::printf("  origin       %g, %g, %g mm\n", l0.origin.x, l0.origin.y, l0.origin.z);
+  std::printf("  fill value   %g\n", src.fillValue());
+  for (int l = 0; l < src.levelCount(); ++l) {
+    const SourceLevel& s = src.level(l);
+    std::printf("  level %-6d %d x %d x %d, chunks %d x %d x %d, spacing %g mm\n", l, s.dims.x,
+                s.dims.y, s.dims.z, s.chunk.x, s.chunk.y, s.chunk.z, s.spacing.x);
+  }
+}
+
+// What the thin view needs of each level: the shell's exact brick set (any
+// camera, any mode: gradients included), before anything is read.
+void printShellBricks(const VolumeSource& src, const Shell& shell) {
+  ResidencyParams rp;
+  rp.gradients = true;
+  std::printf("shell bricks (%d^3, any camera and mode; read only these)\n", kStreamBrick);
+  for (int l = 0; l < src.levelCount(); ++l) {
+    const ResidencyStats st =
+        shellBricks(shell, rp, src.level(l), kStreamBrick).stats(bytesPerVoxel(src.type()));
+    std::printf("  level %-6d %llu of %llu bricks (%.3f%%), %s\n", l,
+                static_cast<unsigned long long>(st.bricks),
+                static_cast<unsigned long long>(st.totalBricks), 100.0 * st.fraction,
+                mib(st.bytes).c_str());
+  }
+}
+
+}  // namespace
 
 CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g) {
   struct Options {
@@ -26,18 +77,24 @@ CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g) {
       ->check(CLI::NonNegativeNumber);
   return [o, &g, cmd]() -> Result<int> {
     o->inputs.quiet = g.quiet;
+    o->inputs.lazyVolume = true;
     auto scene = loadScene(o->inputs);
     if (!scene.ok()) return scene.error();
     for (const auto& w : scene->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
     const Volume& v = scene->volume;
-    auto [vmin, vmax] = v.valueRange();
-    glm::dvec3 s = v.spacing(), org = v.origin();
-    std::printf("volume %s\n", scene->volumeName.c_str());
-    std::printf("  dimensions   %d x %d x %d (%s)\n", v.dims().x, v.dims().y, v.dims().z,
-                std::string(toString(v.type())).c_str());
-    std::printf("  spacing      %g, %g, %g mm\n", s.x, s.y, s.z);
-    std::printf("  origin       %g, %g, %g mm\n", org.x, org.y, org.z);
-    std::printf("  value range  %g .. %g\n", vmin, vmax);
+    const glm::ivec3 dims = scene->source ? scene->source->level(0).dims : v.dims();
+    if (scene->source) {
+      printSource(*scene->source);
+    } else {
+      auto [vmin, vmax] = v.valueRange();
+      glm::dvec3 s = v.spacing(), org = v.origin();
+      std::printf("volume %s\n", scene->volumeName.c_str());
+      std::printf("  dimensions   %d x %d x %d (%s)\n", dims.x, dims.y, dims.z,
+                  std::string(toString(v.type())).c_str());
+      std::printf("  spacing      %g, %g, %g mm\n", s.x, s.y, s.z);
+      std::printf("  origin       %g, %g, %g mm\n", org.x, org.y, org.z);
+      std::printf("  value range  %g .. %g\n", vmin, vmax);
+    }
     MeshTopology topo = analyseTopology(scene->mesh.curved.size(), scene->mesh.faces);
     std::printf("meshes %s, %s\n", scene->curvedName.c_str(), scene->flatName.c_str());
     std::printf(
@@ -59,13 +116,13 @@ CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g) {
     std::printf(
         "ray crossing: %zu vertices (front %g mm, back %g mm; --clamp-crossing limits them)\n",
         crossed, front, back);
+    if (scene->source) printShellBricks(*scene->source, shell);
     // Overlap of M_curv's box with the volume's physical box.
     glm::dvec3 mlo, mhi;
     shell.curvedBounds(mlo, mhi);
     glm::dvec3 vlo(std::numeric_limits<double>::infinity()), vhi(-vlo);
     for (int c = 0; c < 8; ++c) {
-      glm::dvec3 idx((c & 1) ? v.dims().x - 1 : 0, (c & 2) ? v.dims().y - 1 : 0,
-                     (c & 4) ? v.dims().z - 1 : 0);
+      glm::dvec3 idx((c & 1) ? dims.x - 1 : 0, (c & 2) ? dims.y - 1 : 0, (c & 4) ? dims.z - 1 : 0);
       glm::dvec3 p = v.indexToPhysical(idx);
       vlo = glm::min(vlo, p);
       vhi = glm::max(vhi, p);

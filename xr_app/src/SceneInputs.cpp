@@ -44,8 +44,7 @@ void addSceneInputOptions(CLI::App& cmd, SceneInputOptions& o) {
   cmd.add_option("--max-memory", o.maxMemory,
                  "Memory budget for the volume, e.g. 8G (default: half of physical memory)")
       ->group("Data");
-  cmd.add_option("--level", o.level,
-                 "OME-Zarr stores: the resolution level to read (0 = finest)")
+  cmd.add_option("--level", o.level, "OME-Zarr stores: the resolution level to read (0 = finest)")
       ->check(CLI::Range(0, 63))
       ->group("Data");
 }
@@ -107,6 +106,17 @@ Result<MeshPair> flattenOnLoad(const SceneInputOptions& o, const Volume& volume,
   return pair;
 }
 
+// One voxel with the source's level-0 placement: enough for voxel-unit meshes
+// and the overlap check, without reading anything.
+Volume geometryOnly(const VolumeSource& source) {
+  const SourceLevel& l = source.level(0);
+  Volume v(glm::ivec3(1), source.type());
+  v.setSpacing(l.spacing);
+  v.setOrigin(l.origin);
+  v.setDirection(l.direction);
+  return v;
+}
+
 Result<LoadedScene> loadSceneData(const SceneInputOptions& o) {
   LoadedScene s;
   if (!o.demo.empty()) {
@@ -128,9 +138,24 @@ Result<LoadedScene> loadSceneData(const SceneInputOptions& o) {
   if (!o.volume.empty()) {
     auto vo = volumeOptions(o);
     if (!vo.ok()) return vo.error();
-    auto volume = loadVolume(o.volume, *vo);
-    if (!volume.ok()) return volume.error();
-    s.volume = std::move(*volume);
+    if (o.lazyVolume && !vo->raw && isChunkedSourcePath(o.volume)) {
+      auto source = openVolumeSource(o.volume);
+      if (!source.ok()) return source.error();
+      // Zarr stores stay lazy; a TIFF stack or raw file that fits is read
+      // whole as before (check then reports its value range).
+      const SourceLevel& l0 = (*source)->level(0);
+      const std::uint64_t budget = vo->maxMemoryBytes ? vo->maxMemoryBytes : defaultMemoryBudget();
+      if ((*source)->format().find("zarr") != std::string::npos ||
+          l0.voxelCount() * bytesPerVoxel((*source)->type()) > budget) {
+        s.source = std::move(source).value();
+        s.volume = geometryOnly(*s.source);
+      }
+    }
+    if (!s.source) {
+      auto volume = loadVolume(o.volume, *vo);
+      if (!volume.ok()) return volume.error();
+      s.volume = std::move(*volume);
+    }
   }
   s.volumeName = o.volume;
   s.curvedName = o.curved;

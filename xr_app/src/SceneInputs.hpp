@@ -3,6 +3,7 @@
 // and loading them into a Volume and a Shell.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "scene/Result.hpp"
 #include "scene/Shell.hpp"
 #include "scene/Volume.hpp"
+#include "scene/VolumeSource.hpp"
 
 namespace thinvol::app {
 
@@ -36,12 +38,17 @@ struct SceneInputOptions {
   // needVolume; quiet silences the flattening's progress.
   bool needVolume = true;
   bool quiet = false;
+  // A command that can work from a chunked source without its voxels (check)
+  // sets this: a store, TIFF stack or mapped raw file is then opened lazily
+  // (LoadedScene::source) and scene.volume holds only its level-0 geometry.
+  bool lazyVolume = false;
 };
 
 void addSceneInputOptions(CLI::App& cmd, SceneInputOptions& o);
 
 struct LoadedScene {
   Volume volume;
+  std::unique_ptr<VolumeSource> source;  // lazyVolume and a chunked --volume
   MeshPair mesh;
   std::optional<PhantomMeta> meta;  // demo data only
   std::string volumeName, curvedName, flatName;

@@ -1,0 +1,81 @@
+// Chunked volumes on the command line: `check` describes an OME-Zarr store
+// and the shell's brick set from metadata alone (it reads no chunk), and
+// `render` of a store equals the render of the volume it was made from.
+#include <gtest/gtest.h>
+
+#include "CliTestUtil.hpp"
+
+#include <filesystem>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+class ChunkedSourceCli : public thinvol::test::CliFixture {
+ protected:
+  // The demo scroll and a 3-level OME-Zarr of its volume.
+  void makeStore() {
+    ASSERT_EQ(run({"demo", "scroll", "--out", (dir / "scroll").string()}).code, 0);
+    auto r = run({"convert", (dir / "scroll/volume.nrrd").string(), "--out", store().string(),
+                  "--chunk", "32", "--levels", "3"});
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  fs::path store() const { return dir / "scroll.zarr"; }
+  std::vector<std::string> meshes() const {
+    return {"--curved", (dir / "scroll/curved.obj").string(), "--flat",
+            (dir / "scroll/flat.obj").string()};
+  }
+};
+
+TEST_F(ChunkedSourceCli, CheckDescribesTheStoreAndTheShellWithoutReadingChunks) {
+  ASSERT_NO_FATAL_FAILURE(makeStore());
+  // No chunk of any level is left: check must not need one.
+  std::size_t removed = 0;
+  for (const auto& e : fs::recursive_directory_iterator(store()))
+    if (e.is_regular_file() && e.path().filename().string().front() != '.') ++removed;
+  for (int l = 0; l < 3; ++l)
+    for (const auto& e : fs::directory_iterator(store() / std::to_string(l)))
+      if (e.is_directory()) fs::remove_all(e.path());
+  ASSERT_GT(removed, 10u);
+  std::vector<std::string> args = {"check", "--volume", store().string()};
+  for (auto& m : meshes()) args.push_back(m);
+  auto r = run(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("format       ome-zarr v2 (ngff 0.4) (read lazily)"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("level 2      32 x 32 x 22"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("shell bricks (32^3"), std::string::npos) << r.out;
+  // Level 0 of the 128 x 128 x 88 scroll has 4 x 4 x 3 = 48 bricks of 32^3.
+  EXPECT_NE(r.out.find(" of 48 bricks"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("inside       100.0%"), std::string::npos) << r.out;
+}
+
+TEST_F(ChunkedSourceCli, RenderOfTheStoreEqualsRenderOfTheVolume) {
+  ASSERT_NO_FATAL_FAILURE(makeStore());
+  auto render = [&](const std::string& volume, const std::string& out,
+                    std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {"render", "--cpu", "--volume", volume};
+    for (auto& m : meshes()) args.push_back(m);
+    for (auto& e : {"--fit", "--size", "96"}) args.push_back(e);
+    for (auto& e : extra) args.push_back(e);
+    args.push_back("-o");
+    args.push_back((dir / out).string());
+    return run(args);
+  };
+  auto a = render((dir / "scroll/volume.nrrd").string(), "nrrd.png");
+  auto b = render(store().string(), "zarr.png");
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_EQ(thinvol::test::slurp(dir / "nrrd.png"), thinvol::test::slurp(dir / "zarr.png"));
+  // A coarser level renders too, and differs.
+  auto c = render(store().string(), "coarse.png", {"--level", "1"});
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_NE(thinvol::test::slurp(dir / "nrrd.png"), thinvol::test::slurp(dir / "coarse.png"));
+  // A level the store does not have: one line.
+  auto d = render(store().string(), "none.png", {"--level", "3"});
+  thinvol::test::expectOneErrorLine(d, store().string(), "level 3 does not exist");
+  EXPECT_FALSE(fs::exists(dir / "none.png"));
+}
+
+}  // namespace
