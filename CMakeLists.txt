@@ -10,6 +10,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(THINVOL_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(THINVOL_WERROR "Treat warnings in thinvol code as errors" ON)
 option(THINVOL_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(THINVOL_FUZZ "Build only scene and the libFuzzer targets of tests/fuzz (clang; scripts/fuzz.sh)" OFF)
 
 if(THINVOL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -39,6 +40,18 @@ pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(CURL REQUIRED IMPORTED_TARGET libcurl)
 pkg_check_modules(TIFF REQUIRED IMPORTED_TARGET libtiff-4)
 find_package(Vulkan REQUIRED)
+
+if(THINVOL_FUZZ)
+  # libFuzzer's coverage, ASan and UBSan in scene and the targets; nothing
+  # else of the tree is built (scripts/fuzz.sh configures build/fuzz).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined
+                      "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/ItkClangCompat.hpp")
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(scene)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 add_subdirectory(scene)
 add_subdirectory(renderer)

@@ -22,6 +22,7 @@ thinvol_add_shaders(thinvol_renderer
           ${THINVOL_SHADER_DIR}/present.frag ${THINVOL_SHADER_DIR}/composite.vert
           ${THINVOL_SHADER_DIR}/composite.frag
   DEPENDS ${THINVOL_SHADER_DIR}/thin_common.glsl ${THINVOL_SHADER_DIR}/volume_sampling.glsl
+          ${THINVOL_SHADER_DIR}/paged_sampling.glsl
           ${THINVOL_SHADER_DIR}/classical_common.glsl
           ${THINVOL_SHADER_DIR}/march.glsl ${THINVOL_SHADER_DIR}/march_params.glsl
           ${THINVOL_SHADER_DIR}/skipping.glsl ${THINVOL_SHADER_DIR}/preintegration.glsl

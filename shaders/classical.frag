@@ -64,4 +64,5 @@ void main() {
     if (onSurface && !opaque) c += (1.0 - c.a) * vec4(hit.yzw, 1.0);
   }
   outColor = finite4(c) ? clamp(c, vec4(0.0), vec4(1.0)) : vec4(0.0);
+  pagedFeedback();
 }

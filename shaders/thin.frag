@@ -53,4 +53,5 @@ void main() {
   c = vOverlay + (1.0 - vOverlay.a) * c;
   // Never let a NaN reach an image: transparent black instead.
   outColor = finite4(c) ? clamp(c, vec4(0.0), vec4(1.0)) : vec4(0.0);
+  pagedFeedback();
 }

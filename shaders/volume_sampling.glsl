@@ -15,6 +15,14 @@ layout(set = 0, binding = 1) uniform sampler3D volumeTex[kMaxVolumePieces];
 layout(constant_id = 0) const bool kShaderTrilinear = false;
 // True for a volume in several texture pieces (the pipeline's variant).
 layout(constant_id = 1) const bool kPieces = false;
+// True for a paged volume: a brick pool and page tables (paged_sampling.glsl).
+layout(constant_id = 2) const bool kPaged = false;
+
+// The (min, max) per brick in data units, x fastest (skipping.glsl; paged:
+// every level's bricks, indexed like the page entries).
+layout(set = 0, binding = 8, std430) readonly buffer BrickRanges {
+  vec2 brickRanges[];
+};
 
 // Constant indices only: no descriptor-indexing features needed.
 #define THINVOL_PIECE_SWITCH(piece, EXPR) \
@@ -68,9 +76,12 @@ float samplePieces(vec3 idx, ivec3 d) {
   return v;
 }
 
+#include "paged_sampling.glsl"
+
 float sampleIndex(vec3 idx) {
   ivec3 d = ivec3(P.dims.xyz);
   idx = clamp(idx, vec3(0.0), vec3(d - 1));
+  if (kPaged) return samplePaged(idx);
   if (kPieces) return samplePieces(idx, d) * P.dims.w;
   if (kShaderTrilinear) {
     ivec3 i0 = min(ivec3(floor(idx)), d - 1);

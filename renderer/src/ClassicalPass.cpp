@@ -133,18 +133,20 @@ ClassicalPass::ClassicalPass(const Device& device, MemoryAllocator& allocator)
   renderPasses_[1] = classicalRenderPass(device, 0b11);
 
   // Set 0: uniforms, volume, curved face normals (by gl_PrimitiveID), the
-  // hit, the views (views.glsl); 8, 9: the brick ranges and the
-  // pre-integration table (VolumeBindings.hpp).
-  std::array<VkDescriptorSetLayoutBinding, 7> bindings{};
+  // hit, the views (views.glsl); 8-11: the brick ranges, the
+  // pre-integration table, the page table and feedback (VolumeBindings.hpp).
+  std::array<VkDescriptorSetLayoutBinding, 9> bindings{};
   bindings[0] = {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
                  VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
-  bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VolumeTexture::kMaxPieces,
+  bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VolumeBinding::kMaxPieces,
                  VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[2] = {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[3] = {3, VK_DESCRIPTOR_TYPE_INPUT_ATTACHMENT, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[4] = {4, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, kViewSelectStages, nullptr};
   bindings[5] = volumeExtrasBinding(8);
   bindings[6] = volumeExtrasBinding(9);
+  bindings[7] = volumeExtrasBinding(10);
+  bindings[8] = volumeExtrasBinding(11);
   DescriptorSetup descriptors = singleDescriptorSet(device, bindings, "classical pass");
   setLayout_ = std::move(descriptors.setLayout);
   pipelineLayout_ = std::move(descriptors.pipelineLayout);
@@ -175,8 +177,8 @@ ClassicalPass::ClassicalPass(const Device& device, MemoryAllocator& allocator)
 ClassicalPass::~ClassicalPass() = default;
 
 VkPipeline ClassicalPass::makePipeline(bool surface, bool manualFilter, bool multiview) {
-  // Specialisation constants 0 and 1 of volume_sampling.glsl (VolumeBindings.hpp).
-  VolumeSpecialization specialization(manualFilter, pieces_);
+  // Specialisation constants 0-2 of volume_sampling.glsl (VolumeBindings.hpp).
+  VolumeSpecialization specialization(manualFilter, pieces_, paged_);
   const VkSpecializationInfo& spec = specialization.info;
   const std::array<VkPipelineShaderStageCreateInfo, 3> stages{
       shaderStage(VK_SHADER_STAGE_VERTEX_BIT, surface ? surfaceVert_.get() : volumeVert_.get()),
@@ -240,21 +242,22 @@ VkPipeline ClassicalPass::surfacePipeline(bool multiview) {
 
 VkPipeline ClassicalPass::volumePipeline(bool manualFilter, bool multiview) {
   DeviceHandle<VkPipeline>& slot =
-      volumePipelines_[multiview ? 1 : 0][(manualFilter ? 1 : 0) + (pieces_ ? 2 : 0)];
+      volumePipelines_[multiview ? 1 : 0]
+                      [std::size_t(volumeVariant(manualFilter, pieces_, paged_))];
   if (!slot)
     slot = DeviceHandle<VkPipeline>(device_.handle(), makePipeline(false, manualFilter, multiview),
                                     vkDestroyPipeline);
   return slot.get();
 }
 
-void ClassicalPass::bind(const VolumeTexture& volume, const ShellGeometry* shell) {
-  manualFilter_ = !(hardwareTrilinear_ && volume.hardwareFilter());
-  pieces_ = volume.pieceCount() > 1;
+void ClassicalPass::bind(const VolumeBinding& volume, const ShellGeometry* shell) {
+  manualFilter_ = !(hardwareTrilinear_ && volume.hardwareFilter);
+  pieces_ = volume.pieces;
+  paged_ = volume.paged;
   VkDescriptorBufferInfo ub{uniforms_.handle(), 0, sizeof(ClassicalUniforms)};
-  const auto img = volumePieceInfos(volume);
-  const VkDescriptorBufferInfo bricks = volume.brickRanges(), table = volume.preintegration();
+  const auto& img = volume.images;
   VkDescriptorBufferInfo vb{views_.handle(), 0, sizeof(ViewsUniforms)};
-  std::array<VkWriteDescriptorSet, 6> w{};
+  std::array<VkWriteDescriptorSet, 8> w{};
   for (auto& x : w) {
     x.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
     x.dstSet = set_;
@@ -267,16 +270,16 @@ void ClassicalPass::bind(const VolumeTexture& volume, const ShellGeometry* shell
   w[1].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
   w[1].descriptorCount = std::uint32_t(img.size());
   w[1].pImageInfo = img.data();
-  writeVolumeExtras(w[2], w[3], bricks, table);
+  w[2].dstBinding = 4;
+  w[2].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+  w[2].pBufferInfo = &vb;
+  writeVolumeExtras(std::span<VkWriteDescriptorSet, 4>(w.data() + 3, 4), volume);
   VkDescriptorBufferInfo sb{};
   if (shell) sb = {shell->faceNormals(), 0, shell->faceNormalsBytes()};
-  w[4].dstBinding = 4;
-  w[4].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-  w[4].pBufferInfo = &vb;
-  w[5].dstBinding = 2;
-  w[5].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-  w[5].pBufferInfo = &sb;
-  vkUpdateDescriptorSets(device_.handle(), shell ? 6u : 5u, w.data(), 0, nullptr);
+  w[7].dstBinding = 2;
+  w[7].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  w[7].pBufferInfo = &sb;
+  vkUpdateDescriptorSets(device_.handle(), shell ? 8u : 7u, w.data(), 0, nullptr);
 }
 
 void ClassicalPass::setUniforms(const ClassicalUniforms& u) {

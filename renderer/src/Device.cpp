@@ -169,6 +169,10 @@ Result<std::unique_ptr<Device>> Device::create(const Instance& instance,
   // The classical pass's geometry stage under multiview (else its stereo
   // frames take one render pass per eye; ClassicalPass asks the same).
   features11.multiviewGeometryShader = supported11.multiviewGeometryShader;
+  // The paged volume's feedback counters are written by fragment shaders
+  // (shaders/paged_sampling.glsl); every pass's fragment stage declares them.
+  features.fragmentStoresAndAtomics = supported.features.fragmentStoresAndAtomics;
+  dev->fragmentStores_ = supported.features.fragmentStoresAndAtomics == VK_TRUE;
   VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
   info.pNext = &features11;
   info.queueCreateInfoCount = 1;

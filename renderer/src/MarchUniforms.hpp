@@ -4,6 +4,10 @@
 
 #include <glm/glm.hpp>
 
+#include "renderer/Buffer.hpp"
+#include "scene/Preintegration.hpp"
+#include "scene/RenderParams.hpp"
+
 namespace thinvol::gpu {
 
 struct MarchUniforms {
@@ -15,5 +19,13 @@ struct MarchUniforms {
   glm::vec4 thickness;    // x: the largest constant-thickness scale
 };
 static_assert(sizeof(MarchUniforms) == 6 * 16);
+
+// The members both volume kinds fill alike (flags, preint, thickness):
+// rebuilds the pre-integration table (host-visible `table`, its CPU copy
+// `tableCpu`) when p needs one that differs from the current.
+void prepareMarch(const RenderParams& p, double minSpacing, double valueMin, double valueMax,
+                  bool haveBricks, Buffer& table, PreintegrationTable& tableCpu, MarchUniforms& u);
+// The (zeroed) host-visible buffer of the pre-integration table.
+Result<Buffer> createPreintegrationBuffer(const Device& device, MemoryAllocator& allocator);
 
 }  // namespace thinvol::gpu

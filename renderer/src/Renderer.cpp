@@ -30,6 +30,8 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const RendererOptions& option
   r->submitter_ = std::make_unique<FrameSubmitter>(*r->device_);
   r->queries_ = timestampQueries(*r->device_, "frame");
   r->volumeLimits_ = options.volumeLimits;
+  r->gpuMemory_ = options.gpuMemory;
+  r->uploadBytesPerFrame_ = options.uploadBytesPerFrame;
   return r;
 }
 
@@ -43,6 +45,7 @@ Renderer::~Renderer() {
   target_.reset();
   shell_.reset();
   volume_.reset();
+  paged_.reset();
   classical_.reset();
   thin_.reset();
   allocator_.reset();
@@ -50,33 +53,91 @@ Renderer::~Renderer() {
 
 Result<void> Renderer::setVolume(const Volume& volume) {
   volume_.reset();  // free the old texture first: the budget counts it
+  paged_.reset();
   auto tex = VolumeTexture::upload(*device_, *allocator_, volume, volumeLimits_);
   if (!tex) return tex.error();
   volume_ = std::move(*tex);
-  ++volumeGeneration_;
-  dims_ = volume.dims();
-  origin_ = volume.origin();
-  centre_ = volume.center();
-  indexFromPhysical_ = glm::inverse(volume.indexToPhysicalLinear());
-  minSpacing_ = volume.minSpacing();
-  const glm::dmat3 m = volume.indexToPhysicalLinear();
-  boxRadius_ = 0.0;
-  for (int a = 0; a < 3; ++a) boxRadius_ += 0.5 * glm::length(m[a]) * double(dims_[a] - 1);
-  if (shell_) thin_->bind(*volume_, *shell_);
-  classical_->bind(*volume_, shell_ ? &*shell_ : nullptr);
+  SourceLevel space;
+  space.dims = volume.dims();
+  space.spacing = volume.spacing();
+  space.origin = volume.origin();
+  space.direction = volume.direction();
+  setVolumeSpace(space);
+  bindVolume();
   return {};
 }
 
+Result<void> Renderer::setPagedVolume(const PagedVolumeDesc& desc) {
+  volume_.reset();
+  paged_.reset();
+  if (!device_->fragmentStores())
+    return Error{ErrorCode::Unsupported, "gpu",
+                 "paged volumes need fragmentStoresAndAtomics, which this device lacks"};
+  VkDeviceSize pool = desc.poolBytes > 0 ? desc.poolBytes
+                      : gpuMemory_ > 0   ? gpuMemory_
+                                         : device_->deviceLocalBudget() / 2;
+  auto pv = PagedVolume::create(*device_, *allocator_, desc, pool);
+  if (!pv) return pv.error();
+  paged_ = std::move(*pv);
+  if (desc.uploadBytesPerFrame > 0) uploadBytesPerFrame_ = desc.uploadBytesPerFrame;
+  uploadedThisFrame_ = 0;
+  setVolumeSpace(desc.levels.front());
+  bindVolume();
+  return {};
+}
+
+Result<BrickUploadResult> Renderer::uploadBricks(std::span<const BrickUpload> bricks) {
+  CHECK_MSG(paged_.has_value(), "setPagedVolume before uploadBricks");
+  const VkDeviceSize left =
+      uploadBytesPerFrame_ > uploadedThisFrame_ ? uploadBytesPerFrame_ - uploadedThisFrame_ : 0;
+  auto r = paged_->upload(*device_, *allocator_, bricks, left);
+  if (!r) return r.error();
+  uploadedThisFrame_ += r->bytes;
+  if (r->accepted > 0) ++volumeGeneration_;
+  return r;
+}
+
+void Renderer::touchBricks(std::span<const BrickId> ids) {
+  CHECK_MSG(paged_.has_value(), "setPagedVolume before touchBricks");
+  paged_->touch(ids);
+}
+
+void Renderer::setVolumeSpace(const SourceLevel& level) {
+  ++volumeGeneration_;
+  dims_ = level.dims;
+  origin_ = level.origin;
+  const glm::dmat3 m = level.direction * glm::dmat3(glm::dvec3(level.spacing.x, 0, 0),
+                                                    glm::dvec3(0, level.spacing.y, 0),
+                                                    glm::dvec3(0, 0, level.spacing.z));
+  centre_ = origin_ + m * (0.5 * glm::dvec3(dims_ - glm::ivec3(1)));
+  indexFromPhysical_ = glm::inverse(m);
+  minSpacing_ = std::min({level.spacing.x, level.spacing.y, level.spacing.z});
+  boxRadius_ = 0.0;
+  for (int a = 0; a < 3; ++a) boxRadius_ += 0.5 * glm::length(m[a]) * double(dims_[a] - 1);
+}
+
+void Renderer::bindVolume() {
+  const VolumeBinding b = volumeBinding();
+  if (shell_) thin_->bind(b, *shell_);
+  classical_->bind(b, shell_ ? &*shell_ : nullptr);
+}
+
+void Renderer::prepareVolume(const RenderParams& p, MarchUniforms& u) {
+  if (paged_)
+    paged_->prepare(p, minSpacing_, u);
+  else
+    volume_->prepare(p, minSpacing_, u);
+}
+
 Result<void> Renderer::setShell(const Shell& shell) {
-  CHECK_MSG(volume_.has_value(), "setVolume before setShell");
+  CHECK_MSG(hasVolume(), "setVolume before setShell");
   shell_.reset();
   auto g = ShellGeometry::create(*device_, *allocator_, shell, centre_);
   if (!g) return g.error();
   shell_ = std::move(*g);
   ++shellGeneration_;
   tolerances_ = shell.tolerances;
-  thin_->bind(*volume_, *shell_);
-  classical_->bind(*volume_, &*shell_);
+  bindVolume();
   return {};
 }
 
@@ -96,19 +157,25 @@ Result<void> Renderer::updateShellFaces(const Shell& shell, std::uint32_t firstF
 
 Result<ImageRGBA> Renderer::renderThin(const Camera& camera, const RenderParams& params,
                                        GpuRenderStats* stats) {
-  CHECK_MSG(volume_ && shell_, "setVolume and setShell before renderThin");
+  CHECK_MSG(hasVolume() && shell_, "setVolume and setShell before renderThin");
   auto st = renderFrame(Frame{FrameKind::Thin, {camera}, params});
   if (!st) return st.error();
-  if (stats) stats->gpuMs = st->reused ? lastGpuMs_ : st->gpuMs;
+  if (stats) {
+    stats->gpuMs = st->reused ? lastGpuMs_ : st->gpuMs;
+    stats->paged = st->paged;
+  }
   return readView(0);
 }
 
 Result<ImageRGBA> Renderer::renderClassical(const Camera& camera, const RenderParams& params,
                                             GpuRenderStats* stats) {
-  CHECK_MSG(volume_.has_value(), "setVolume before renderClassical");
+  CHECK_MSG(hasVolume(), "setVolume before renderClassical");
   auto st = renderFrame(Frame{FrameKind::Classical, {camera}, params});
   if (!st) return st.error();
-  if (stats) stats->gpuMs = st->reused ? lastGpuMs_ : st->gpuMs;
+  if (stats) {
+    stats->gpuMs = st->reused ? lastGpuMs_ : st->gpuMs;
+    stats->paged = st->paged;
+  }
   return readView(0);
 }
 
@@ -155,7 +222,7 @@ void Renderer::setThinUniforms(const Frame& frame) {
   u.indexFromPhysical = glm::mat4(glm::mat3(indexFromPhysical_));
   u.gradientToPhysical = glm::mat4(glm::mat3(glm::transpose(indexFromPhysical_)));
   const glm::dvec3 originIndex = indexFromPhysical_ * (shell_->curvedOrigin() - origin_);
-  u.dims = glm::vec4(glm::vec3(dims_), volume_->valueScale());
+  u.dims = glm::vec4(glm::vec3(dims_), valueScale());
   u.originIndex = glm::vec4(glm::vec3(originIndex), 0.0f);
   u.tf = glm::vec4(float(params.tfMin), float(params.tfMax), float(params.iso),
                    float(params.opacityScale));
@@ -163,7 +230,7 @@ void Renderer::setThinUniforms(const Frame& frame) {
   u.march = glm::vec4(float(h), float(minSpacing_), float(params.earlyTerminationAlpha), 0.0f);
   u.mode = glm::ivec4(int(params.mode), params.isoRefinement, 0, 0);
   u.tol = glm::vec4(float(tolerances_.zeroNormal), float(tolerances_.parallelTangent), 0.0f, 0.0f);
-  volume_->prepare(params, minSpacing_, u.ext);
+  prepareVolume(params, u.ext);
   thin_->setUniforms(u);
   ViewsUniforms v{};
   for (std::size_t i = 0; i < frame.views.size(); ++i)
@@ -188,7 +255,7 @@ void Renderer::setClassicalUniforms(const Frame& frame) {
   u.indexFromPhysical = glm::mat4(glm::mat3(indexFromPhysical_));
   u.gradientToPhysical = glm::mat4(glm::mat3(glm::transpose(indexFromPhysical_)));
   const glm::dvec3 centreIndex = indexFromPhysical_ * (centre_ - origin_);
-  u.dims = glm::vec4(glm::vec3(dims_), volume_->valueScale());
+  u.dims = glm::vec4(glm::vec3(dims_), valueScale());
   u.centreIndex = glm::vec4(glm::vec3(centreIndex), 0.0f);
   u.tf = glm::vec4(float(params.tfMin), float(params.tfMax), float(params.iso),
                    float(params.opacityScale));
@@ -202,7 +269,7 @@ void Renderer::setClassicalUniforms(const Frame& frame) {
   }
   // rgb: renderClassicalCpu's surface colour; w: wireframe on.
   u.surfaceColor = glm::vec4(0.85f, 0.65f, 0.25f, params.wireframe ? 1.0f : 0.0f);
-  volume_->prepare(params, minSpacing_, u.ext);
+  prepareVolume(params, u.ext);
   classical_->setUniforms(u);
   ViewsUniforms v{};
   for (std::size_t i = 0; i < frame.views.size(); ++i) {
@@ -250,9 +317,9 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
                       "translation, uniform scale)");
   }
   if (frame.kind == FrameKind::Thin)
-    CHECK_MSG(volume_ && shell_, "setVolume and setShell before a thin frame");
+    CHECK_MSG(hasVolume() && shell_, "setVolume and setShell before a thin frame");
   else
-    CHECK_MSG(volume_.has_value(), "setVolume before a classical frame");
+    CHECK_MSG(hasVolume(), "setVolume before a classical frame");
   TV_TRY(ensureTarget(frame));
   if (frame.miniature) TV_TRY(ensureMiniatureLayers(frame));
 
@@ -276,6 +343,7 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
   }
   if (stats.reused) {
     stats.gpuMs = 0.0;
+    stats.paged = lastPaged_;
     if (outputs.empty() && sync.waitSemaphores.empty() && sync.signalSemaphores.empty() &&
         !sync.fence)
       return stats;  // nothing to submit at all
@@ -283,6 +351,7 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
 
   const bool multiview = frame.multiview && frame.views.size() > 1;
   Result<void> recorded;
+  if (paged_ && !stats.reused) paged_->resetFeedback();
   submitter_->submit(
       frame.kind == FrameKind::Thin ? "thin frame" : "classical frame", sync,
       [&](VkCommandBuffer cmd) {
@@ -292,6 +361,14 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
             vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_.get(), 0);
           }
           recorded = recordPasses(cmd, frame, multiview);
+          if (paged_) {
+            // The feedback counters, written by the passes, read by the host.
+            VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+            b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+            b.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+            vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
+                                 VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &b, 0, nullptr, 0, nullptr);
+          }
           if (queries_)
             vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_.get(), 1);
         }
@@ -308,6 +385,13 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
     lastFrame_ = frame;
     lastVolumeGeneration_ = volumeGeneration_;
     lastShellGeneration_ = shellGeneration_;
+    if (paged_) {
+      const PagedVolumeStats ps = paged_->stats();
+      const glm::u64vec2 fb = paged_->feedback();
+      stats.paged = {ps.residentBricks, ps.slotsUsed, fb.x, fb.y, uploadedThisFrame_};
+    }
+    lastPaged_ = stats.paged;
+    uploadedThisFrame_ = 0;
   }
   return stats;
 }

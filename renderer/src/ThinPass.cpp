@@ -28,17 +28,19 @@ ThinPass::ThinPass(const Device& device, MemoryAllocator& allocator)
 
   // Set 0: the uniforms, the volume's pieces, the curved face normals (by
   // gl_PrimitiveID), the views (views.glsl), the brick ranges (8) and the
-  // pre-integration table (9).
-  std::array<VkDescriptorSetLayoutBinding, 6> bindings{};
+  // pre-integration table (9), the page table (10) and feedback (11).
+  std::array<VkDescriptorSetLayoutBinding, 8> bindings{};
   bindings[0] = {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
                  VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
-  bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VolumeTexture::kMaxPieces,
+  bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VolumeBinding::kMaxPieces,
                  VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[2] = {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[3] = {4, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
                  VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[4] = volumeExtrasBinding(8);
   bindings[5] = volumeExtrasBinding(9);
+  bindings[6] = volumeExtrasBinding(10);
+  bindings[7] = volumeExtrasBinding(11);
   DescriptorSetup descriptors = singleDescriptorSet(device, bindings, "thin pass");
   setLayout_ = std::move(descriptors.setLayout);
   pipelineLayout_ = std::move(descriptors.pipelineLayout);
@@ -62,11 +64,11 @@ ThinPass::~ThinPass() = default;
 
 VkPipeline ThinPass::pipeline(bool manualFilter, bool multiview) {
   DeviceHandle<VkPipeline>& slot =
-      pipelines_[multiview ? 1 : 0][(manualFilter ? 1 : 0) + (pieces_ ? 2 : 0)];
+      pipelines_[multiview ? 1 : 0][std::size_t(volumeVariant(manualFilter, pieces_, paged_))];
   if (slot) return slot.get();
 
-  // Specialisation constants 0 and 1 (VolumeBindings.hpp).
-  VolumeSpecialization specialization(manualFilter, pieces_);
+  // Specialisation constants 0, 1 and 2 (VolumeBindings.hpp).
+  VolumeSpecialization specialization(manualFilter, pieces_, paged_);
   const VkSpecializationInfo& spec = specialization.info;
   const std::array<VkPipelineShaderStageCreateInfo, 2> stages{
       shaderStage(VK_SHADER_STAGE_VERTEX_BIT, vert_.get()),
@@ -107,20 +109,20 @@ VkPipeline ThinPass::pipeline(bool manualFilter, bool multiview) {
   device_.setName(
       p, VK_OBJECT_TYPE_PIPELINE,
       std::string(manualFilter ? "thin pass (shader trilinear" : "thin pass (hardware trilinear") +
-          (multiview ? ", multiview)" : ")"));
+          (paged_ ? ", paged" : "") + (multiview ? ", multiview)" : ")"));
   slot = DeviceHandle<VkPipeline>(device_.handle(), p, vkDestroyPipeline);
   return p;
 }
 
-void ThinPass::bind(const VolumeTexture& volume, const ShellGeometry& shell) {
-  manualFilter_ = !(hardwareTrilinear_ && volume.hardwareFilter());
-  pieces_ = volume.pieceCount() > 1;
+void ThinPass::bind(const VolumeBinding& volume, const ShellGeometry& shell) {
+  manualFilter_ = !(hardwareTrilinear_ && volume.hardwareFilter);
+  pieces_ = volume.pieces;
+  paged_ = volume.paged;
   VkDescriptorBufferInfo ub{uniforms_.handle(), 0, sizeof(ThinUniforms)};
-  const auto img = volumePieceInfos(volume);
+  const auto& img = volume.images;
   VkDescriptorBufferInfo sb{shell.faceNormals(), 0, shell.faceNormalsBytes()};
   VkDescriptorBufferInfo vb{views_.handle(), 0, sizeof(ViewsUniforms)};
-  const VkDescriptorBufferInfo bricks = volume.brickRanges(), table = volume.preintegration();
-  std::array<VkWriteDescriptorSet, 6> w{};
+  std::array<VkWriteDescriptorSet, 8> w{};
   for (auto& x : w) {
     x.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
     x.dstSet = set_;
@@ -139,7 +141,7 @@ void ThinPass::bind(const VolumeTexture& volume, const ShellGeometry& shell) {
   w[3].dstBinding = 4;
   w[3].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
   w[3].pBufferInfo = &vb;
-  writeVolumeExtras(w[4], w[5], bricks, table);
+  writeVolumeExtras(std::span<VkWriteDescriptorSet, 4>(w.data() + 4, 4), volume);
   vkUpdateDescriptorSets(device_.handle(), std::uint32_t(w.size()), w.data(), 0, nullptr);
 }
 

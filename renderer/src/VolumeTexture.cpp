@@ -11,9 +11,7 @@
 
 namespace thinvol::gpu {
 
-namespace {
-
-VkFormat formatOf(VoxelType t, float& scale) {
+VkFormat volumeTextureFormat(VoxelType t, float& scale) {
   switch (t) {
     case VoxelType::U8:
       scale = 255.0f;
@@ -32,6 +30,8 @@ VkFormat formatOf(VoxelType t, float& scale) {
   scale = 1.0f;
   return VK_FORMAT_UNDEFINED;
 }
+
+namespace {
 
 constexpr const char* kTooLarge = "volume too large for the GPU";
 
@@ -103,7 +103,7 @@ Result<VolumeTexture> VolumeTexture::upload(const Device& device, MemoryAllocato
   CHECK(!volume.empty());
   VolumeTexture tex;
   tex.dims_ = volume.dims();
-  VkFormat format = formatOf(volume.type(), tex.valueScale_);
+  VkFormat format = volumeTextureFormat(volume.type(), tex.valueScale_);
   const glm::ivec3 d = volume.dims();
   const std::size_t bpv = bytesPerVoxel(volume.type());
   const VkDeviceSize budget = device.deviceLocalBudget();
@@ -220,13 +220,16 @@ Result<VolumeTexture> VolumeTexture::upload(const Device& device, MemoryAllocato
   tex.bricks_ = std::move(*bricks);
 
   // The pre-integration table, written by prepare() when needed.
-  const int n = PreintegrationTable::kDefaultSize;
-  auto table = Buffer::create(device, allocator, VkDeviceSize(n) * n * sizeof(glm::vec4),
-                              VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUsage::Upload,
-                              "pre-integration table");
+  auto table = createPreintegrationBuffer(device, allocator);
   if (!table) return table.error();
-  std::memset(table->mapped(), 0, table->size());
   tex.table_ = std::move(*table);
+  // Bindings 10 and 11 of the paged variant, never read here but bound.
+  auto noPages =
+      Buffer::create(device, allocator, kNoPageTableBytes + 256, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                     MemoryUsage::Upload, "no page table");
+  if (!noPages) return noPages.error();
+  std::memset(noPages->mapped(), 0, noPages->size());
+  tex.noPages_ = std::move(*noPages);
   auto [vlo, vhi] = volume.valueRange();
   tex.valueMin_ = vlo;
   tex.valueMax_ = vhi;
@@ -244,30 +247,59 @@ Result<VolumeTexture> VolumeTexture::upload(const Device& device, MemoryAllocato
   return tex;
 }
 
-void VolumeTexture::prepare(const RenderParams& p, double minSpacing, MarchUniforms& u) {
+void prepareMarch(const RenderParams& p, double minSpacing, double valueMin, double valueMax,
+                  bool haveBricks, Buffer& table, PreintegrationTable& tableCpu, MarchUniforms& u) {
   const bool preintegrated = p.mode == RenderMode::Dvr && p.preintegrated;
   const double h = std::max(1e-6, p.stepVoxels) * minSpacing;
   if (preintegrated) {
     const int n = PreintegrationTable::kDefaultSize;
-    const PreintegrationTable::Key key{p.tfMin,    p.tfMax,   p.opacityScale, h,
-                                       minSpacing, valueMin_, valueMax_,      n};
-    if (tableCpu_.size == 0 || !(tableCpu_.key == key)) {
-      tableCpu_ = PreintegrationTable::build(p, h, minSpacing, valueMin_, valueMax_, n);
-      auto* dst = reinterpret_cast<glm::vec4*>(table_.mapped());
-      for (std::size_t i = 0; i < tableCpu_.entries.size(); ++i)
-        dst[i] = glm::vec4(tableCpu_.entries[i]);
+    const PreintegrationTable::Key key{p.tfMin,    p.tfMax,  p.opacityScale, h,
+                                       minSpacing, valueMin, valueMax,       n};
+    if (tableCpu.size == 0 || !(tableCpu.key == key)) {
+      tableCpu = PreintegrationTable::build(p, h, minSpacing, valueMin, valueMax, n);
+      auto* dst = reinterpret_cast<glm::vec4*>(table.mapped());
+      for (std::size_t i = 0; i < tableCpu.entries.size(); ++i)
+        dst[i] = glm::vec4(tableCpu.entries[i]);
     }
   }
-  u.bricks = glm::ivec4(glm::max(brickCount_, glm::ivec3(1)), brickSize_);
-  u.flags = glm::ivec4(p.emptySpaceSkipping && hasBricks() ? 1 : 0, preintegrated ? 1 : 0,
+  u.flags = glm::ivec4(p.emptySpaceSkipping && haveBricks ? 1 : 0, preintegrated ? 1 : 0,
                        p.constantThickness ? 1 : 0, 0);
-  const PreintegrationTable& t = tableCpu_;
+  const PreintegrationTable& t = tableCpu;
   u.preint = preintegrated ? glm::vec4(float(t.vMin), float(double(t.size - 1) / (t.vMax - t.vMin)),
                                        float(t.size), float(t.step))
                            : glm::vec4(0.0f, 1.0f, 2.0f, 1.0f);
+  u.thickness = glm::vec4(float(kMaxThicknessScale), 0.0f, 0.0f, 0.0f);
+}
+
+Result<Buffer> createPreintegrationBuffer(const Device& device, MemoryAllocator& allocator) {
+  const int n = PreintegrationTable::kDefaultSize;
+  auto table = Buffer::create(device, allocator, VkDeviceSize(n) * n * sizeof(glm::vec4),
+                              VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUsage::Upload,
+                              "pre-integration table");
+  if (!table) return table.error();
+  std::memset(table->mapped(), 0, table->size());
+  return std::move(*table);
+}
+
+void VolumeTexture::prepare(const RenderParams& p, double minSpacing, MarchUniforms& u) {
+  prepareMarch(p, minSpacing, valueMin_, valueMax_, hasBricks(), table_, tableCpu_, u);
+  u.bricks = glm::ivec4(glm::max(brickCount_, glm::ivec3(1)), brickSize_);
   u.pieceGrid = glm::ivec4(pieceGrid_, pieceCount());
   u.pieceCells = glm::ivec4(pieceCells_, 0);
-  u.thickness = glm::vec4(float(kMaxThicknessScale), 0.0f, 0.0f, 0.0f);
+}
+
+VolumeBinding VolumeTexture::binding() const {
+  VolumeBinding b;
+  for (int i = 0; i < kMaxPieces; ++i)
+    b.images[std::size_t(i)] = {sampler(), pieceView(i < pieceCount() ? i : 0),
+                                VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  b.bricks = brickRanges();
+  b.table = preintegration();
+  b.pageTable = {noPages_.handle(), 0, kNoPageTableBytes};
+  b.feedback = {noPages_.handle(), kNoPageTableBytes, noPages_.size() - kNoPageTableBytes};
+  b.hardwareFilter = hardwareFilter_;
+  b.pieces = pieceCount() > 1;
+  return b;
 }
 
 }  // namespace thinvol::gpu

@@ -30,13 +30,20 @@
 #include <unordered_set>
 
 #include "SourceFactories.hpp"
+#include "TiffPage.hpp"
 #include "VolumeIOInternal.hpp"
 
 namespace thinvol::source {
 
 namespace {
 
+using tiffpage::describePage;
+using tiffpage::Handle;
+using tiffpage::openHandle;
+using tiffpage::PageInfo;
+using tiffpage::PageLayout;
 using volio::fileSize;
+using volio::naturalLess;
 
 constexpr std::size_t kMaxOpenFiles = 64;     // libtiff handles kept open, all files together
 constexpr std::uint64_t kMaxPages = 1000000;  // pages of one source
@@ -53,32 +60,6 @@ constexpr std::uint64_t kMinIfdBytes = 2 + 3 * 12 + 4;
 constexpr std::uint64_t kChunkRows = 64;
 constexpr std::uint64_t kMaxGroupBytes = 1u << 20;
 constexpr unsigned kMaxWorkers = 8;
-
-// "slice2" before "slice10", the rule of VolumeIOSeries.cpp's TIFF stacks.
-bool naturalLess(const std::string& a, const std::string& b) {
-  auto digit = [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; };
-  std::size_t i = 0, j = 0;
-  while (i < a.size() && j < b.size()) {
-    if (digit(a[i]) && digit(b[j])) {
-      std::size_t i2 = i, j2 = j;
-      while (i2 < a.size() && digit(a[i2])) ++i2;
-      while (j2 < b.size() && digit(b[j2])) ++j2;
-      std::string na = a.substr(i, i2 - i), nb = b.substr(j, j2 - j);
-      na.erase(0, std::min(na.find_first_not_of('0'), na.size()));
-      nb.erase(0, std::min(nb.find_first_not_of('0'), nb.size()));
-      if (na.size() != nb.size()) return na.size() < nb.size();
-      if (na != nb) return na < nb;
-      i = i2;
-      j = j2;
-    } else {
-      if (a[i] != b[j]) return a[i] < b[j];
-      ++i;
-      ++j;
-    }
-  }
-  if ((a.size() - i) != (b.size() - j)) return a.size() - i < b.size() - j;
-  return a < b;
-}
 
 bool hasTiffExtension(const std::filesystem::path& p) {
   std::string ext = p.extension().string();
@@ -101,180 +82,6 @@ std::vector<std::string> sliceFiles(const std::filesystem::path& folder) {
   std::vector<std::string> paths;
   for (const std::string& n : names) paths.push_back((folder / n).string());
   return paths;
-}
-
-// One open libtiff handle. Its handlers keep the first error and the first
-// warning since the last clear, so nothing reaches stderr and each handle (used
-// by one thread at a time) has its own. libtiff 4.5 reports an IFD loop as a
-// warning, so a failed call falls back to the warning for its reason.
-struct Handle {
-  TIFF* tif = nullptr;
-  std::uint32_t file = 0;
-  std::uint64_t checkedDir = 0;  // the IFD whose header was checked on this handle
-  std::string path;
-  std::string error, warning;
-  std::vector<std::byte> staging;
-
-  Handle() = default;
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  ~Handle() {
-    if (tif) TIFFClose(tif);
-  }
-  void clear() {
-    error.clear();
-    warning.clear();
-  }
-  std::string reason(const char* fallback) {
-    std::string e = !error.empty() ? error : !warning.empty() ? warning : std::string(fallback);
-    clear();
-    return e;
-  }
-};
-
-void keepFirst(const Handle& h, std::string& slot, const char* fmt, va_list ap) {
-  if (!slot.empty()) return;
-  char buf[512];
-  std::vsnprintf(buf, sizeof buf, fmt, ap);
-  std::string e = buf;
-  // Many messages start with the file name, which the error names already.
-  if (e.rfind(h.path + ": ", 0) == 0) e.erase(0, h.path.size() + 2);
-  if (e.size() > 200) e = e.substr(0, 197) + "...";
-  for (char& c : e)
-    if (std::iscntrl(static_cast<unsigned char>(c))) c = ' ';
-  // "Read error on strip 3" -> "read error ...", but keep "TIFF" and "IFD".
-  if (e.size() > 1 && std::islower(static_cast<unsigned char>(e[1])))
-    e[0] = char(std::tolower(static_cast<unsigned char>(e[0])));
-  while (!e.empty() && (e.back() == '.' || e.back() == ' ')) e.pop_back();
-  slot = e.empty() ? std::string("libtiff error") : e;
-}
-
-template <std::string Handle::*kSlot>
-int onTiffMessage(TIFF*, void* user, const char*, const char* fmt, va_list ap) {
-  auto* h = static_cast<Handle*>(user);
-  keepFirst(*h, h->*kSlot, fmt, ap);
-  return 1;  // handled: libtiff prints nothing
-}
-
-Result<std::unique_ptr<Handle>> openHandle(const std::string& path, std::uint32_t file,
-                                           std::uint64_t maxAlloc) {
-  auto h = std::make_unique<Handle>();
-  h->file = file;
-  h->path = path;
-  TIFFOpenOptions* opts = TIFFOpenOptionsAlloc();
-  if (!opts) return Error{ErrorCode::Internal, path, "out of memory opening a TIFF file"};
-  TIFFOpenOptionsSetErrorHandlerExtR(opts, &onTiffMessage<&Handle::error>, h.get());
-  TIFFOpenOptionsSetWarningHandlerExtR(opts, &onTiffMessage<&Handle::warning>, h.get());
-  TIFFOpenOptionsSetMaxSingleMemAlloc(opts, tmsize_t(maxAlloc));
-  // m: read(), not mmap: a file truncated while open gives an error, not SIGBUS.
-  // O: strip and tile offsets are read on demand, not whole arrays per page.
-  h->tif = TIFFOpenExt(path.c_str(), "rmO", opts);
-  TIFFOpenOptionsFree(opts);
-  if (!h->tif) return badInput(path, "not a readable TIFF file: " + h->reason("unknown error"));
-  return h;
-}
-
-// How one page stores its voxels. Pages of a source share width, height and
-// type; the storage may differ from page to page.
-struct PageLayout {
-  bool tiled = false;
-  bool bottomUp = false;     // ORIENTATION_BOTLEFT: the first row is the bottom one
-  std::uint32_t blockW = 0;  // tile width, or the image width for strips
-  std::uint32_t blockH = 0;  // tile height, or rows per strip
-  bool operator==(const PageLayout&) const = default;
-};
-
-struct PageInfo {
-  bool skip = false;  // a reduced-resolution or mask page (ITK skips them too)
-  std::uint32_t width = 0, height = 0;
-  VoxelType type = VoxelType::U8;
-  PageLayout layout;
-};
-
-Error unsupported(const std::string& what) {
-  return Error{ErrorCode::Unsupported, {}, what};
-}
-
-Result<VoxelType> voxelTypeOf(std::uint16_t bits, std::uint16_t format) {
-  if (bits == 8 && format == SAMPLEFORMAT_UINT) return VoxelType::U8;
-  if (bits == 16 && format == SAMPLEFORMAT_UINT) return VoxelType::U16;
-  if (bits == 16 && format == SAMPLEFORMAT_INT) return VoxelType::I16;
-  if (bits == 32 && format == SAMPLEFORMAT_IEEEFP) return VoxelType::F32;
-  static const char* kKinds[] = {"odd-format", "unsigned", "signed", "float"};
-  const char* kind = kKinds[format <= SAMPLEFORMAT_IEEEFP ? format : 0];
-  return unsupported(std::to_string(bits) + "-bit " + kind +
-                     " samples; only uint8, uint16, int16 and float32 are supported");
-}
-
-// The current directory's header, checked (where is left empty). ITK takes
-// the orientation of a file's first directory for all its pages: bottomUp.
-Result<PageInfo> describePage(TIFF* tif, std::uint64_t maxChunkBytes, bool bottomUp) {
-  PageInfo p;
-  std::uint32_t subfile = 0;
-  if (TIFFGetField(tif, TIFFTAG_SUBFILETYPE, &subfile) &&
-      (subfile & (FILETYPE_REDUCEDIMAGE | FILETYPE_MASK))) {
-    p.skip = true;
-    return p;
-  }
-  std::uint32_t w = 0, h = 0, depth = 1;
-  if (!TIFFGetField(tif, TIFFTAG_IMAGEWIDTH, &w) || !TIFFGetField(tif, TIFFTAG_IMAGELENGTH, &h) ||
-      w == 0 || h == 0)
-    return badInput({}, "image has no width or height");
-  constexpr auto kMaxInt = std::uint32_t(std::numeric_limits<int>::max());
-  if (w > kMaxInt || h > kMaxInt)
-    return badInput({}, "image size " + std::to_string(w) + "x" + std::to_string(h) +
-                            " is too large (at most " + std::to_string(kMaxInt) + " per axis)");
-  if (TIFFGetField(tif, TIFFTAG_IMAGEDEPTH, &depth) && depth > 1)
-    return unsupported("3-d TIFF image (image depth " + std::to_string(depth) + ")");
-  std::uint16_t spp = 1, bits = 1, format = SAMPLEFORMAT_UINT, photometric = 0,
-                compression = COMPRESSION_NONE;
-  TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLESPERPIXEL, &spp);
-  if (spp != 1)
-    return unsupported(std::to_string(spp) +
-                       " samples per pixel; only single-channel slices are supported");
-  TIFFGetFieldDefaulted(tif, TIFFTAG_BITSPERSAMPLE, &bits);
-  TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLEFORMAT, &format);
-  auto type = voxelTypeOf(bits, format);
-  if (!type.ok()) return type.error();
-  p.type = *type;
-  if (!TIFFGetField(tif, TIFFTAG_PHOTOMETRIC, &photometric) ||
-      (photometric != PHOTOMETRIC_MINISBLACK && photometric != PHOTOMETRIC_MINISWHITE))
-    return unsupported("photometric interpretation " + std::to_string(photometric) +
-                       "; only greyscale slices are supported");
-  TIFFGetFieldDefaulted(tif, TIFFTAG_COMPRESSION, &compression);
-  if (!TIFFIsCODECConfigured(compression))
-    return unsupported("compression " + std::to_string(compression) + " is not available");
-  p.width = w;
-  p.height = h;
-  p.layout.bottomUp = bottomUp;
-  p.layout.tiled = TIFFIsTiled(tif) != 0;
-  std::uint64_t blockBytes = 0, libtiffBytes = 0;
-  if (p.layout.tiled) {
-    if (!TIFFGetField(tif, TIFFTAG_TILEWIDTH, &p.layout.blockW) ||
-        !TIFFGetField(tif, TIFFTAG_TILELENGTH, &p.layout.blockH) || p.layout.blockW == 0 ||
-        p.layout.blockH == 0 || p.layout.blockW > kMaxInt || p.layout.blockH > kMaxInt)
-      return badInput({}, "invalid tile size");
-    libtiffBytes = TIFFTileSize64(tif);
-  } else {
-    std::uint32_t rows = 0;
-    TIFFGetFieldDefaulted(tif, TIFFTAG_ROWSPERSTRIP, &rows);
-    p.layout.blockW = w;
-    p.layout.blockH = std::clamp<std::uint32_t>(rows, 1, h);
-    libtiffBytes = TIFFStripSize64(tif);
-  }
-  auto bytes =
-      volio::checkedProduct({}, p.layout.blockW, p.layout.blockH, bytesPerVoxel(p.type), 1);
-  if (!bytes.ok()) return bytes.error();
-  blockBytes = *bytes;
-  if (blockBytes != libtiffBytes)
-    return badInput({}, "inconsistent " + std::string(p.layout.tiled ? "tile" : "strip") +
-                            " size (" + std::to_string(libtiffBytes) + " bytes, expected " +
-                            std::to_string(blockBytes) + ")");
-  if (blockBytes > maxChunkBytes)
-    return badInput({}, std::string(p.layout.tiled ? "a tile" : "a strip") + " holds " +
-                            volio::formatBytes(blockBytes) + ", more than the chunk limit of " +
-                            volio::formatBytes(maxChunkBytes));
-  return p;
 }
 
 Error prefixed(Error e, const std::string& where, const std::string& prefix) {

@@ -110,15 +110,6 @@ Format formatOfIO(itk::ImageIOBase* io) {
   return Format::Unknown;
 }
 
-// The first `limit` bytes of a file (a text header lives there).
-std::string readPrefix(const std::filesystem::path& path, std::size_t limit) {
-  std::ifstream in(path, std::ios::binary);
-  std::string text(limit, '\0');
-  in.read(text.data(), std::streamsize(limit));
-  text.resize(std::size_t(std::max<std::streamsize>(in.gcount(), 0)));
-  return text;
-}
-
 bool isGzip(const std::filesystem::path& path) {
   std::string head = readPrefix(path, 2);
   return head.size() == 2 && static_cast<unsigned char>(head[0]) == 0x1f &&
@@ -557,13 +548,17 @@ Result<Volume> loadZarrLevel(const std::string& where, const VolumeLoadOptions& 
   if (!source.ok()) return source.error();
   VolumeSource& s = **source;
   if (options.level < 0 || options.level >= s.levelCount())
-    return badInput(where, "level " + std::to_string(options.level) + " does not exist (the store has " +
-                               std::to_string(s.levelCount()) + ", 0 = finest)");
-  const std::uint64_t budget = options.maxMemoryBytes ? options.maxMemoryBytes : defaultMemoryBudget();
+    return badInput(where, "level " + std::to_string(options.level) +
+                               " does not exist (the store has " + std::to_string(s.levelCount()) +
+                               ", 0 = finest)");
+  const std::uint64_t budget =
+      options.maxMemoryBytes ? options.maxMemoryBytes : defaultMemoryBudget();
   auto volume = s.readLevel(options.level, budget);
-  if (!volume.ok() && volume.error().code == ErrorCode::Unsupported && options.level + 1 < s.levelCount())
+  if (!volume.ok() && volume.error().code == ErrorCode::Unsupported &&
+      options.level + 1 < s.levelCount())
     return Error{ErrorCode::Unsupported, where,
-                 volume.error().what + "; a coarser level may fit (--level " + std::to_string(options.level + 1) + ")"};
+                 volume.error().what + "; a coarser level may fit (--level " +
+                     std::to_string(options.level + 1) + ")"};
   return volume;
 }
 

@@ -87,6 +87,15 @@ void readInto(itk::ImageIOBase& io, const ImageInfo& info, std::byte* dst);
 // Regular file size, or 0 when it cannot be read.
 std::uint64_t fileSize(const std::filesystem::path& path);
 
+// The first `limit` bytes of a file (fewer when it is shorter or unreadable):
+// a text header lives there.
+std::string readPrefix(const std::filesystem::path& path, std::size_t limit);
+
+// "slice2" before "slice10": digit runs compare as numbers, the way a file
+// manager shows the names (and the way slice exporters number them). The
+// order of TIFF stack slices, for loadVolume and the lazy TIFF source alike.
+bool naturalLess(const std::string& a, const std::string& b);
+
 // Writes slices [zBegin, zBegin + zCount) of volume through io to file, with
 // the physical space of that slab; dict (optional) goes to the IO (DICOM tags).
 void writeSlab(const Volume& volume, int zBegin, int zCount, itk::ImageIOBase* io,

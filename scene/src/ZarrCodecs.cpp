@@ -165,25 +165,30 @@ Bytes zstdEncode(const BytesCodec& c, std::span<const std::byte> in) {
 
 // ---- gzip / zlib --------------------------------------------------------
 
+// zlib's counters are 32 bits: feed and drain in pieces.
+constexpr std::size_t kZlibStep = std::size_t(1) << 30;
+
+// Hands zlib the next piece of `in` once it has used up the last one.
+void feedInput(z_stream& zs, std::span<const std::byte> in, std::size_t& inPos) {
+  if (zs.avail_in != 0 || inPos >= in.size()) return;
+  zs.next_in = reinterpret_cast<Bytef*>(const_cast<std::byte*>(in.data() + inPos));
+  zs.avail_in = uInt(std::min(kZlibStep, in.size() - inPos));
+  inPos += zs.avail_in;
+}
+
 Result<Bytes> inflateDecode(std::span<const std::byte> in, std::size_t bound, bool exact, bool gzip,
                             const std::string& where) {
   const char* name = gzip ? "gzip" : "zlib";
   z_stream zs{};
   CHECK(inflateInit2(&zs, gzip ? 16 + MAX_WBITS : MAX_WBITS) == Z_OK);
   Bytes out(bound + 1);
-  // zlib's counters are 32 bits: feed and drain in pieces.
-  constexpr std::size_t kStep = std::size_t(1) << 30;
   std::size_t inPos = 0, outPos = 0;
   int rc = Z_OK;
   while (rc != Z_STREAM_END) {
-    if (zs.avail_in == 0 && inPos < in.size()) {
-      zs.next_in = reinterpret_cast<Bytef*>(const_cast<std::byte*>(in.data() + inPos));
-      zs.avail_in = uInt(std::min(kStep, in.size() - inPos));
-      inPos += zs.avail_in;
-    }
+    feedInput(zs, in, inPos);
     if (zs.avail_out == 0 && outPos < out.size()) {
       zs.next_out = reinterpret_cast<Bytef*>(out.data() + outPos);
-      zs.avail_out = uInt(std::min(kStep, out.size() - outPos));
+      zs.avail_out = uInt(std::min(kZlibStep, out.size() - outPos));
       outPos += zs.avail_out;
     }
     const uLong inBefore = zs.total_in, outBefore = zs.total_out;
@@ -217,20 +222,15 @@ Bytes deflateEncode(const BytesCodec& c, std::span<const std::byte> in, bool gzi
   CHECK(deflateInit2(&zs, std::clamp(c.level, 0, 9), Z_DEFLATED, gzip ? 16 + MAX_WBITS : MAX_WBITS,
                      8, Z_DEFAULT_STRATEGY) == Z_OK);
   Bytes out(deflateBound(&zs, uLong(in.size())) + 64);
-  constexpr std::size_t kStep = std::size_t(1) << 30;
   std::size_t inPos = 0;
   int rc = Z_OK;
   while (rc != Z_STREAM_END) {
-    if (zs.avail_in == 0 && inPos < in.size()) {
-      zs.next_in = reinterpret_cast<Bytef*>(const_cast<std::byte*>(in.data() + inPos));
-      zs.avail_in = uInt(std::min(kStep, in.size() - inPos));
-      inPos += zs.avail_in;
-    }
+    feedInput(zs, in, inPos);
     if (zs.avail_out == 0) {
       const std::size_t at = zs.total_out;
       if (at == out.size()) out.resize(out.size() + 4096);
       zs.next_out = reinterpret_cast<Bytef*>(out.data() + at);
-      zs.avail_out = uInt(std::min(kStep, out.size() - at));
+      zs.avail_out = uInt(std::min(kZlibStep, out.size() - at));
     }
     rc = deflate(&zs, inPos == in.size() ? Z_FINISH : Z_NO_FLUSH);
     CHECK_MSG(rc == Z_OK || rc == Z_STREAM_END || rc == Z_BUF_ERROR, "deflate failed");

@@ -17,6 +17,7 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -141,6 +142,15 @@ class HttpStoreTest : public ::testing::Test {
     auto store = thinvol::openHttpStore(url_ + suffix, options);
     EXPECT_TRUE(store.ok()) << store.error().message();
     return store.ok() ? std::move(store.value()) : nullptr;
+  }
+
+  // One fetch of key through a fresh store: its result and how long it took.
+  std::pair<Result<Blob>, double> timedFetch(const HttpOptions& options, const std::string& key) {
+    auto store = open(options);
+    if (!store) return {Result<Blob>(thinvol::Error{ErrorCode::Io, url_, "no store"}), 0.0};
+    Clock::time_point t0 = Clock::now();
+    auto r = store->fetchOne(whole(key));
+    return {std::move(r), secondsSince(t0)};
   }
 
   fs::path dir_;
@@ -281,11 +291,7 @@ TEST_F(HttpStoreTest, SlowServerTimesOut) {
   HttpOptions o = fastOptions();
   o.retries = 1;
   o.timeoutSeconds = 0.3;
-  auto store = open(o);
-  ASSERT_TRUE(store);
-  Clock::time_point t0 = Clock::now();
-  auto r = store->fetchOne(whole("a.bin"));
-  double seconds = secondsSince(t0);
+  const auto [r, seconds] = timedFetch(o, "a.bin");
   expectError(r, "timed out after 2 tries");
   EXPECT_LT(seconds, 3.0);
   EXPECT_GE(seconds, 0.6);
@@ -297,11 +303,7 @@ TEST_F(HttpStoreTest, StalledBodyTimesOut) {
   o.retries = 0;
   o.timeoutSeconds = 30;
   o.stallSeconds = 1;
-  auto store = open(o);
-  ASSERT_TRUE(store);
-  Clock::time_point t0 = Clock::now();
-  auto r = store->fetchOne(whole("a.bin"));
-  double seconds = secondsSince(t0);
+  const auto [r, seconds] = timedFetch(o, "a.bin");
   expectError(r, "timed out (less than 1 byte/s for 1 s)");
   EXPECT_LT(seconds, 4.0);
 }

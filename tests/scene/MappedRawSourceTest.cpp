@@ -4,17 +4,18 @@
 // one line, quickly, before anything is mapped.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
 #include "../../scene/src/SourceFactories.hpp"
+#include "TempDir.hpp"
 #include "scene/Volume.hpp"
 #include "scene/VolumeIO.hpp"
 #include "scene/VolumeSource.hpp"
@@ -29,25 +30,9 @@ double secondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-class MappedRawSourceTest : public ::testing::Test {
+class MappedRawSourceTest : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("thinvol-rawsrc-" + std::string(info->name()) + "-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  fs::path path(const std::string& name) const { return dir_ / name; }
-  fs::path writeFile(const std::string& name, const std::string& bytes) const {
-    std::ofstream(path(name), std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
-    return path(name);
-  }
-  fs::path dir_;
+  MappedRawSourceTest() : TempDirTest("thinvol-rawsrc") {}
 };
 
 Volume makeVolume(glm::ivec3 dims, VoxelType type) {
@@ -110,6 +95,17 @@ void expectSameAsLoadVolume(VolumeSource& src, const fs::path& p) {
             0);
 }
 
+// Each named file in dir is a header the mapped source takes, and matches loadVolume.
+void expectAllMatchLoadVolume(const fs::path& dir, std::initializer_list<const char*> names) {
+  for (const char* name : names) {
+    SCOPED_TRACE(name);
+    EXPECT_TRUE(source::looksLikeMappedRaw(dir / name));
+    auto src = open(dir / name);
+    ASSERT_TRUE(src.ok()) << src.error().message();
+    expectSameAsLoadVolume(**src, dir / name);
+  }
+}
+
 void expectOneLine(const Error& e) {
   EXPECT_FALSE(e.what.empty());
   EXPECT_EQ(e.message().find('\n'), std::string::npos) << e.message();
@@ -161,14 +157,8 @@ TEST_F(MappedRawSourceTest, HandWrittenNrrdHeadersMatchLoadVolume) {
             "endian: little\nspace dimension: 2\nspace directions: (0,2) (3,0)\n"
             "space origin: (7,8)\n\n" +
                 rawBytes(flat, false));
-  for (const char* name :
-       {"lps.nhdr", "ras.nhdr", "las.nhdr", "spacings.nhdr", "attached.nrrd", "flat.nrrd"}) {
-    SCOPED_TRACE(name);
-    EXPECT_TRUE(source::looksLikeMappedRaw(path(name)));
-    auto src = open(path(name));
-    ASSERT_TRUE(src.ok()) << src.error().message();
-    expectSameAsLoadVolume(**src, path(name));
-  }
+  expectAllMatchLoadVolume(
+      dir_, {"lps.nhdr", "ras.nhdr", "las.nhdr", "spacings.nhdr", "attached.nrrd", "flat.nrrd"});
 }
 
 TEST_F(MappedRawSourceTest, HandWrittenMetaImageHeadersMatchLoadVolume) {
@@ -192,13 +182,7 @@ TEST_F(MappedRawSourceTest, HandWrittenMetaImageHeadersMatchLoadVolume) {
             "TransformMatrix = 0 1 1 0\nElementType = MET_UCHAR\n"
             "ElementDataFile = LOCAL\n" +
                 rawBytes(flat, false));
-  for (const char* name : {"msb.mhd", "local.mha", "flat.mha"}) {
-    SCOPED_TRACE(name);
-    EXPECT_TRUE(source::looksLikeMappedRaw(path(name)));
-    auto src = open(path(name));
-    ASSERT_TRUE(src.ok()) << src.error().message();
-    expectSameAsLoadVolume(**src, path(name));
-  }
+  expectAllMatchLoadVolume(dir_, {"msb.mhd", "local.mha", "flat.mha"});
 }
 
 TEST_F(MappedRawSourceTest, BadHeadersFailWithOneLineQuickly) {

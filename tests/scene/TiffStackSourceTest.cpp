@@ -3,7 +3,6 @@
 // read (tiles) match the writer's own data; damaged and hostile files fail
 // with one line, quickly, printing nothing; a chunk read touches one slice.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -19,6 +18,7 @@
 #include <vector>
 
 #include "../../scene/src/SourceFactories.hpp"
+#include "TempDir.hpp"
 #include "scene/Volume.hpp"
 #include "scene/VolumeIO.hpp"
 #include "scene/VolumeSource.hpp"
@@ -33,24 +33,9 @@ double secondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-class TiffStackSourceTest : public ::testing::Test {
+class TiffStackSourceTest : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("thinvol-tiffsrc-" + std::string(info->name()) + "-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  fs::path path(const std::string& name) const { return dir_ / name; }
-  fs::path writeFile(const std::string& name, const std::string& bytes) const {
-    std::ofstream(path(name), std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
-    return path(name);
-  }
+  TiffStackSourceTest() : TempDirTest("thinvol-tiffsrc") {}
   // Runs a Python script with Debian's tifffile (not the pyenv python3).
   bool python(const std::string& script) const {
     writeFile("make.py", "import numpy as np, tifffile\nd = '" + dir_.string() + "/'\n" + script);
@@ -61,7 +46,6 @@ class TiffStackSourceTest : public ::testing::Test {
         std::system("/usr/bin/python3 -c 'import numpy, tifffile' >/dev/null 2>&1") == 0;
     return ok;
   }
-  fs::path dir_;
 };
 
 Volume makeVolume(glm::ivec3 dims, VoxelType type) {

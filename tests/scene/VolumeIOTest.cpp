@@ -2,7 +2,6 @@
 // malformed input (each must fail cleanly, naming the file and the reason,
 // before anything large is allocated).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
@@ -12,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "TempDir.hpp"
 #include "scene/Volume.hpp"
 #include "scene/VolumeIO.hpp"
 
@@ -22,30 +22,9 @@ using thinvol::VoxelType;
 
 namespace {
 
-class VolumeIOTest : public ::testing::Test {
+class VolumeIOTest : public thinvol::test::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("thinvol-volio-" + std::string(info->name()) + "-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
-  fs::path path(const std::string& name) const { return dir_ / name; }
-
-  fs::path writeFile(const std::string& name, const std::string& bytes) const {
-    fs::path p = path(name);
-    std::ofstream out(p, std::ios::binary);
-    out.write(bytes.data(), std::streamsize(bytes.size()));
-    return p;
-  }
-
-  fs::path dir_;
+  VolumeIOTest() : TempDirTest("thinvol-volio") {}
 };
 
 // A volume whose every voxel differs from its neighbours, covering negative

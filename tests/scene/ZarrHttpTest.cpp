@@ -96,7 +96,10 @@ std::size_t maxConcurrency(const std::vector<nlohmann::json>& log) {
   return n;
 }
 
-// Copies of fixtures made here, beside them (made once, kept for the run).
+// Copies of fixtures made here, beside them so that one server serves both:
+// made once per build and then only read, like the fixtures. Several test
+// processes may make one at once: each copies to its own name, the first
+// rename publishes, the others drop their copy.
 // u1_raw_ome (2 levels) without three chunks: two of level 0, one of level 1.
 const char* const kMissingCopy = "http_u1_raw_ome_missing";
 const char* const kMissingKeys[] = {"0/1.1.1", "0/2.2.2", "1/0.1.1"};
@@ -104,12 +107,15 @@ const char* const kMissingKeys[] = {"0/1.1.1", "0/2.2.2", "1/0.1.1"};
 fs::path missingChunkCopy() {
   const fs::path dst = fixtures().dir / kMissingCopy;
   if (!fs::exists(dst)) {
-    const fs::path tmp = fixtures().dir / (std::string(kMissingCopy) + ".tmp");
+    const fs::path tmp =
+        fixtures().dir / (std::string(kMissingCopy) + ".tmp-" + std::to_string(::getpid()));
     fs::remove_all(tmp);
     fs::copy(fixtures().dir / "u1_raw_ome", tmp, fs::copy_options::recursive);
     for (const char* key : kMissingKeys)
       if (!fs::remove(tmp / key)) ADD_FAILURE() << "u1_raw_ome has no chunk " << key;
-    fs::rename(tmp, dst);
+    std::error_code ec;
+    fs::rename(tmp, dst, ec);  // fails when another process published first
+    fs::remove_all(tmp, ec);
   }
   return dst;
 }

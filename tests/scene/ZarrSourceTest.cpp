@@ -172,8 +172,17 @@ TEST(ZarrSource, V3ZarritaUint8OneChunk) {
 // file that appears later is not read (and presence() says so).
 TEST(ZarrSource, MissingChunksAreNotFetchedTwice) {
   REQUIRE_PYTHON();
-  const fs::path tmp = fixtures().dir / "missing-once";
+  // A copy: the fixtures are shared by the test processes of the build.
+  const fs::path tmp =
+      fs::temp_directory_path() / ("thinvol-zarr-missing-once-" + std::to_string(::getpid()));
   fs::remove_all(tmp);
+  struct Cleanup {
+    fs::path dir;
+    ~Cleanup() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  } cleanup{tmp};
   fs::copy(fixtures().dir / "i2_zstd_missing_fill", tmp, fs::copy_options::recursive);
   auto s = thinvol::openVolumeSource(tmp.string());
   ASSERT_TRUE(s.ok());

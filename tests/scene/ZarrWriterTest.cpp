@@ -6,7 +6,6 @@
 // the pyramid's shapes and transforms, streaming (each chunk read once, in z
 // order), and the refusals.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -24,6 +23,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "TempDir.hpp"
 #include "scene/Volume.hpp"
 #include "scene/VolumeSource.hpp"
 #include "scene/ZarrWriter.hpp"
@@ -161,19 +161,10 @@ const char* typeName(VoxelType t) {
                                : "float32";
 }
 
-class ZarrWriterTest : public ::testing::Test {
+// The folder of a failed test stays for a look at the stores.
+class ZarrWriterTest : public thinvol::test::TempDirTest {
  protected:
-  fs::path dir;
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir = fs::temp_directory_path() /
-          ("thinvol-zarrw-" + std::string(info->name()) + "-" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir);
-  }
+  ZarrWriterTest() : TempDirTest("thinvol-zarrw", /*keepOnFailure=*/true) {}
 
   thinvol::ZarrWriteStats write(const Volume& v, const fs::path& out, const ZarrWriteOptions& o) {
     auto src = thinvol::makeMemorySource(v, glm::ivec3(7, 5, 3), "test.nrrd");
@@ -187,9 +178,9 @@ class ZarrWriterTest : public ::testing::Test {
                const std::string& tag) {
     std::string cmd = reader + " " + store.string();
     for (std::size_t l = 0; l < levels; ++l)
-      cmd +=
-          " " + std::to_string(l) + " " + (dir / (tag + "-" + std::to_string(l) + ".raw")).string();
-    const fs::path out = dir / (tag + ".json"), err = dir / (tag + ".err");
+      cmd += " " + std::to_string(l) + " " +
+             (dir_ / (tag + "-" + std::to_string(l) + ".raw")).string();
+    const fs::path out = dir_ / (tag + ".json"), err = dir_ / (tag + ".err");
     const int rc = std::system((cmd + " >" + out.string() + " 2>" + err.string()).c_str());
     EXPECT_EQ(rc, 0) << cmd << "\n" << slurp(err);
     if (rc != 0) return json();
@@ -205,7 +196,7 @@ class ZarrWriterTest : public ::testing::Test {
       const glm::ivec3 d = want[l].dims();
       EXPECT_EQ(j["arrays"][l]["shape"], json::array({d.z, d.y, d.x})) << tag;
       EXPECT_EQ(stats.levels[l].dims, d) << tag;
-      expectSameVoxels(want[l], slurp(dir / (tag + "-" + std::to_string(l) + ".raw")),
+      expectSameVoxels(want[l], slurp(dir_ / (tag + "-" + std::to_string(l) + ".raw")),
                        tag + " level " + std::to_string(l));
     }
     const json& ms =
@@ -236,7 +227,7 @@ TEST_P(ZarrWriterReaders, ZarrPythonReadsV2EveryCodec) {
     o.chunk = 8;
     o.codec = c;
     const std::string tag = std::string(typeName(t)) + "-" + std::string(thinvol::toString(c));
-    const fs::path store = dir / (tag + ".zarr");
+    const fs::path store = dir_ / (tag + ".zarr");
     const auto stats = write(v, store, o);
     ASSERT_EQ(stats.levels.size(), 4u) << tag;  // 37 -> 19 -> 10 -> 5 <= 8
     checkStore(reader, store, v, stats, tag, false);
@@ -272,7 +263,7 @@ TEST_P(ZarrWriterReaders, ZarritaReadsV3EveryCodecAndSharding) {
     o.shards = shards;
     const std::string tag = std::string(typeName(t)) + "-" + std::string(thinvol::toString(c)) +
                             "-s" + std::to_string(shards);
-    const fs::path store = dir / (tag + ".zarr");
+    const fs::path store = dir_ / (tag + ".zarr");
     const auto stats = write(v, store, o);
     checkStore(reader, store, v, stats, tag, true);
     const json meta = json::parse(slurp(store / "0" / "zarr.json"));
@@ -305,7 +296,7 @@ TEST_F(ZarrWriterTest, ThinvolReaderReadsBothFormats) {
     o.zarrFormat = format;
     o.shards = format == 3 ? 2 : 0;
     const fs::path store =
-        dir / ("v" + std::to_string(format) + "-" + std::to_string(chunk) + ".zarr");
+        dir_ / ("v" + std::to_string(format) + "-" + std::to_string(chunk) + ".zarr");
     const auto stats = write(v, store, o);
     auto src = thinvol::openVolumeSource(store.string());
     ASSERT_TRUE(src.ok()) << src.error().message();
@@ -330,24 +321,24 @@ TEST_F(ZarrWriterTest, AllFillChunksAreNotWritten) {
   ZarrWriteOptions o;
   o.chunk = 8;
   o.levels = 1;
-  const auto stats = write(v, dir / "s.zarr", o);
+  const auto stats = write(v, dir_ / "s.zarr", o);
   // x < 16 is empty: chunk columns 0 and 1 (of 5) are fill, 4 x 3 chunks each.
   EXPECT_EQ(stats.chunksSkipped, 2u * 4u * 3u);
   EXPECT_EQ(stats.chunksWritten, 3u * 4u * 3u);
   std::size_t files = 0;
-  for (const auto& e : fs::recursive_directory_iterator(dir / "s.zarr" / "0"))
+  for (const auto& e : fs::recursive_directory_iterator(dir_ / "s.zarr" / "0"))
     if (e.is_regular_file() && e.path().filename() != ".zarray") ++files;
   EXPECT_EQ(files, stats.chunksWritten);
-  EXPECT_FALSE(fs::exists(dir / "s.zarr/0/0/0/0"));
-  EXPECT_FALSE(fs::exists(dir / "s.zarr/0/2/3/1"));
-  EXPECT_TRUE(fs::exists(dir / "s.zarr/0/2/3/2"));
+  EXPECT_FALSE(fs::exists(dir_ / "s.zarr/0/0/0/0"));
+  EXPECT_FALSE(fs::exists(dir_ / "s.zarr/0/2/3/1"));
+  EXPECT_TRUE(fs::exists(dir_ / "s.zarr/0/2/3/2"));
   // No temporaries are left.
-  for (const auto& e : fs::recursive_directory_iterator(dir / "s.zarr"))
+  for (const auto& e : fs::recursive_directory_iterator(dir_ / "s.zarr"))
     EXPECT_NE(e.path().extension(), ".tmp") << e.path();
   // An all-empty volume stores no chunk at all, yet is a complete store.
-  const auto empty = write(Volume(glm::ivec3(20, 20, 20), VoxelType::U8), dir / "e.zarr", o);
+  const auto empty = write(Volume(glm::ivec3(20, 20, 20), VoxelType::U8), dir_ / "e.zarr", o);
   EXPECT_EQ(empty.chunksWritten, 0u);
-  EXPECT_TRUE(fs::exists(dir / "e.zarr/.zgroup"));
+  EXPECT_TRUE(fs::exists(dir_ / "e.zarr/.zgroup"));
 }
 
 TEST_F(ZarrWriterTest, LevelShapesAndScales) {
@@ -355,7 +346,7 @@ TEST_F(ZarrWriterTest, LevelShapesAndScales) {
   Volume flat = makeVolume(glm::ivec3(70, 33, 1), VoxelType::U8);
   ZarrWriteOptions o;
   o.chunk = 16;
-  auto stats = write(flat, dir / "flat.zarr", o);
+  auto stats = write(flat, dir_ / "flat.zarr", o);
   ASSERT_EQ(stats.levels.size(), 4u);  // 70 -> 35 -> 18 -> 9 <= 16
   const std::vector<glm::ivec3> dims = {{70, 33, 1}, {35, 17, 1}, {18, 9, 1}, {9, 5, 1}};
   for (std::size_t l = 0; l < dims.size(); ++l) {
@@ -368,9 +359,9 @@ TEST_F(ZarrWriterTest, LevelShapesAndScales) {
   }
   // --levels N gives exactly N, down to one voxel and no further.
   o.levels = 2;
-  EXPECT_EQ(write(flat, dir / "two.zarr", o).levels.size(), 2u);
+  EXPECT_EQ(write(flat, dir_ / "two.zarr", o).levels.size(), 2u);
   o.levels = 20;
-  stats = write(flat, dir / "many.zarr", o);
+  stats = write(flat, dir_ / "many.zarr", o);
   EXPECT_EQ(stats.levels.back().dims, glm::ivec3(1));
   EXPECT_LT(stats.levels.size(), 20u);
   EXPECT_FALSE(stats.notes.empty());
@@ -381,11 +372,12 @@ TEST_F(ZarrWriterTest, DirectionIsReportedNotWritten) {
   v.setDirection(glm::dmat3(0, 1, 0, -1, 0, 0, 0, 0, 1));
   ZarrWriteOptions o;
   o.chunk = 16;
-  const auto stats = write(v, dir / "d.zarr", o);
+  const auto stats = write(v, dir_ / "d.zarr", o);
   ASSERT_EQ(stats.notes.size(), 1u);
   EXPECT_NE(stats.notes[0].find("direction"), std::string::npos);
   EXPECT_EQ(
-      write(makeVolume(glm::ivec3(20, 20, 20), VoxelType::U8), dir / "i.zarr", o).notes.size(), 0u);
+      write(makeVolume(glm::ivec3(20, 20, 20), VoxelType::U8), dir_ / "i.zarr", o).notes.size(),
+      0u);
 }
 
 // Records the chunks requested from a memory source.
@@ -415,7 +407,8 @@ TEST_F(ZarrWriterTest, StreamsEachSourceChunkOnceInZOrder) {
   ZarrWriteOptions o;
   o.chunk = 8;
   std::vector<double> fractions;
-  auto r = thinvol::writeOmeZarr(src, dir / "r.zarr", o, [&](double f) { fractions.push_back(f); });
+  auto r =
+      thinvol::writeOmeZarr(src, dir_ / "r.zarr", o, [&](double f) { fractions.push_back(f); });
   ASSERT_TRUE(r.ok()) << r.error().message();
   EXPECT_EQ(src.requests.size(), std::size_t(5 * 3 * 8));
   std::set<std::tuple<int, int, int>> seen;
@@ -434,20 +427,20 @@ TEST_F(ZarrWriterTest, Refusals) {
   const Volume v = makeVolume(glm::ivec3(20, 20, 20), VoxelType::U8);
   auto src = thinvol::makeMemorySource(v);
   ZarrWriteOptions o;
-  fs::create_directories(dir / "full");
-  std::ofstream(dir / "full" / "x") << "x";
-  auto r = thinvol::writeOmeZarr(*src, dir / "full", o);
+  fs::create_directories(dir_ / "full");
+  std::ofstream(dir_ / "full" / "x") << "x";
+  auto r = thinvol::writeOmeZarr(*src, dir_ / "full", o);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().what.find("not an empty folder"), std::string::npos);
   o.shards = 2;
-  r = thinvol::writeOmeZarr(*src, dir / "a.zarr", o);
+  r = thinvol::writeOmeZarr(*src, dir_ / "a.zarr", o);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().what.find("zarr format 3"), std::string::npos);
   o = {};
   o.chunk = 0;
-  EXPECT_FALSE(thinvol::writeOmeZarr(*src, dir / "b.zarr", o).ok());
-  EXPECT_FALSE(fs::exists(dir / "a.zarr"));
-  EXPECT_FALSE(fs::exists(dir / "b.zarr"));
+  EXPECT_FALSE(thinvol::writeOmeZarr(*src, dir_ / "b.zarr", o).ok());
+  EXPECT_FALSE(fs::exists(dir_ / "a.zarr"));
+  EXPECT_FALSE(fs::exists(dir_ / "b.zarr"));
 }
 
 }  // namespace

@@ -16,7 +16,7 @@
 
 #include "renderer/OffscreenTarget.hpp"
 #include "renderer/ShellGeometry.hpp"
-#include "renderer/VolumeTexture.hpp"
+#include "renderer/VolumeBinding.hpp"
 
 namespace thinvol::gpu {
 
@@ -35,7 +35,7 @@ class ClassicalPass {
   // See ThinPass::setHardwareTrilinear.
   void setHardwareTrilinear(bool on) { hardwareTrilinear_ = on; }
   // Points the descriptor set at the volume and (optionally) the shell.
-  void bind(const VolumeTexture& volume, const ShellGeometry* shell);
+  void bind(const VolumeBinding& volume, const ShellGeometry* shell);
   // Also decides whether M_curv is drawn (mode.w).
   void setUniforms(const ClassicalUniforms& u);
   void setViews(const ViewsUniforms& v);
@@ -58,12 +58,14 @@ class ClassicalPass {
   // Indexed [multiview]; the volume's also [0: hardware trilinear, 1: shader
   // trilinear; + 2: a volume in several texture pieces].
   std::array<DeviceHandle<VkPipeline>, 2> surfacePipelines_;
-  std::array<std::array<DeviceHandle<VkPipeline>, 4>, 2> volumePipelines_;
+  std::array<std::array<DeviceHandle<VkPipeline>, 8>, 2>
+      volumePipelines_;  // VolumeBindings.hpp's variants
   DeviceHandle<VkDescriptorPool> pool_;
   VkDescriptorSet set_ = VK_NULL_HANDLE;
   Buffer uniforms_, views_;
   bool manualFilter_ = true;
   bool pieces_ = false;  // the volume in several texture pieces
+  bool paged_ = false;   // a paged volume
   bool hardwareTrilinear_ = false;
   bool drawSurface_ = false;
   bool multiviewGeometry_ = false;  // multiviewGeometryShader: else stereo is two-pass

@@ -60,6 +60,9 @@ class Device {
   const VkPhysicalDeviceMemoryProperties& memoryProperties() const { return memory_; }
   const Instance& instance() const { return instance_; }
   std::uint32_t timestampValidBits() const { return timestampBits_; }
+  // fragmentStoresAndAtomics (enabled when supported): the paged volume's
+  // feedback counters.
+  bool fragmentStores() const { return fragmentStores_; }
 
   // Device-local memory this process may still use: the VK_EXT_memory_budget
   // figure when available, else 80% of the largest device-local heap.
@@ -84,6 +87,7 @@ class Device {
   std::uint32_t queueFamily_ = 0;
   std::uint32_t timestampBits_ = 0;
   bool memoryBudget_ = false;
+  bool fragmentStores_ = false;
   VkPhysicalDeviceProperties properties_{};
   VkPhysicalDeviceMemoryProperties memory_{};
   VkCommandPool pool_ = VK_NULL_HANDLE;

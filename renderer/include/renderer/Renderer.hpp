@@ -42,6 +42,7 @@
 #include "renderer/Instance.hpp"
 #include "renderer/MemoryAllocator.hpp"
 #include "renderer/OffscreenTarget.hpp"
+#include "renderer/PagedVolume.hpp"
 #include "renderer/ShellGeometry.hpp"
 #include "renderer/ThinPass.hpp"
 #include "renderer/VolumeTexture.hpp"
@@ -59,15 +60,31 @@ struct RendererOptions {
   // Bricking limits of one volume texture piece (0: the device's); tests
   // lower them to force a split.
   VolumeTextureLimits volumeLimits;
+  // A paged volume's brick pool (setPagedVolume; `--gpu-memory`), 0: half
+  // the device-local budget; and the voxel bytes uploadBricks takes between
+  // two frames (the coarsest level's bricks do not count).
+  VkDeviceSize gpuMemory = 0;
+  VkDeviceSize uploadBytesPerFrame = VkDeviceSize(64) << 20;
+};
+
+// A paged volume's counters of one frame (all 0 for a volume set whole).
+struct PagedFrameStats {
+  std::uint64_t residentBricks = 0;  // mapped bricks of every level (slots + uniform)
+  std::uint64_t poolSlotsUsed = 0;   // non-uniform resident bricks
+  std::uint64_t fallbackPixels = 0;  // pixels with a sample drawn from a coarser level
+  std::uint64_t skippingPixels = 0;  // pixels whose march skipped empty bricks
+  std::uint64_t bytesUploaded = 0;   // voxel bytes uploaded since the previous frame
 };
 
 struct GpuRenderStats {
   double gpuMs = -1.0;  // the frame's passes between timestamps (a reused frame: the last
                         // render's); negative if unsupported
+  PagedFrameStats paged;
 };
 
 class CompositePass;
 class ExternalTargetPass;
+struct MarchUniforms;
 class FrameSubmitter;
 
 enum class FrameKind { Thin, Classical };
@@ -139,6 +156,7 @@ struct FrameStats {
   // miniature and the composite were drawn. Off screen in every view (the
   // box, the crop box's outline, the pedestal): false, the thin frame alone.
   bool miniatureComposited = false;
+  PagedFrameStats paged;  // a reused frame: the last render's
 };
 
 class Renderer {
@@ -152,6 +170,19 @@ class Renderer {
   // pieces when it exceeds one texture's limits. Unsupported "volume too
   // large for the GPU: ..." when even the pieces do not fit.
   Result<void> setVolume(const Volume& volume);
+  // A paged volume instead (replacing the current one): the levels'
+  // geometry, a pool of desc.poolBytes (0: RendererOptions::gpuMemory) and
+  // empty page tables; bricks come with uploadBricks. Level 0 is the
+  // volume the views see (its physical space, as setVolume's).
+  Result<void> setPagedVolume(const PagedVolumeDesc& desc);
+  // Uploads bricks in order while this frame's upload budget lasts and a
+  // slot is free or evictable (PagedVolume::upload); the caller hands the
+  // rest in again after the next frame. Upload the coarsest level first.
+  Result<BrickUploadResult> uploadBricks(std::span<const BrickUpload> bricks);
+  // Marks resident bricks as used (LRU), e.g. those in the current views.
+  void touchBricks(std::span<const BrickId> ids);
+  // The paged volume (null unless setPagedVolume).
+  const PagedVolume* pagedVolume() const { return paged_ ? &*paged_ : nullptr; }
   // Uploads the shell (after setVolume: curved positions are stored relative
   // to the volume centre).
   Result<void> setShell(const Shell& shell);
@@ -205,6 +236,10 @@ class Renderer {
   std::unique_ptr<ThinPass> thin_;
   std::unique_ptr<ClassicalPass> classical_;
   std::optional<VolumeTexture> volume_;
+  std::optional<PagedVolume> paged_;
+  VkDeviceSize gpuMemory_ = 0, uploadBytesPerFrame_ = 0;
+  VkDeviceSize uploadedThisFrame_ = 0;
+  PagedFrameStats lastPaged_;
   std::optional<ShellGeometry> shell_;
   std::optional<OffscreenTarget> target_;
   std::unique_ptr<ExternalTargetPass> external_;
@@ -226,6 +261,13 @@ class Renderer {
   bool haveImage_ = false;        // the target holds a rendered frame (readView works)
   bool readbackCurrent_ = false;  // the host buffer holds the target's current image
 
+  bool hasVolume() const { return volume_ || paged_; }
+  VolumeBinding volumeBinding() const { return paged_ ? paged_->binding() : volume_->binding(); }
+  float valueScale() const { return paged_ ? paged_->valueScale() : volume_->valueScale(); }
+  void prepareVolume(const RenderParams& p, MarchUniforms& u);
+  // The volume's physical space (level 0's for a paged one).
+  void setVolumeSpace(const SourceLevel& level);
+  void bindVolume();
   Result<void> ensureTarget(const Frame& frame);
   Result<void> ensureMiniatureLayers(const Frame& frame);
   void setThinUniforms(const Frame& frame);

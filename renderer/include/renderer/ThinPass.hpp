@@ -12,7 +12,7 @@
 
 #include "renderer/OffscreenTarget.hpp"
 #include "renderer/ShellGeometry.hpp"
-#include "renderer/VolumeTexture.hpp"
+#include "renderer/VolumeBinding.hpp"
 
 namespace thinvol::gpu {
 
@@ -36,7 +36,7 @@ class ThinPass {
 
   // Points the descriptor set at the volume and the shell (call again after
   // either is replaced).
-  void bind(const VolumeTexture& volume, const ShellGeometry& shell);
+  void bind(const VolumeBinding& volume, const ShellGeometry& shell);
   void setUniforms(const ThinUniforms& u);
   void setViews(const ViewsUniforms& v);
   // The views block setViews writes (the composite pass reads it too).
@@ -54,13 +54,14 @@ class ThinPass {
   DeviceHandle<VkPipelineLayout> pipelineLayout_;
   DeviceHandle<VkShaderModule> vert_, frag_;
   // [multiview][0: hardware trilinear filtering, 1: eight texel fetches in the
-  // shader; + 2: a volume in several texture pieces].
-  std::array<std::array<DeviceHandle<VkPipeline>, 4>, 2> pipelines_;
+  // shader; + 2: a volume in several texture pieces; + 4: paged].
+  std::array<std::array<DeviceHandle<VkPipeline>, 8>, 2> pipelines_;
   DeviceHandle<VkDescriptorPool> pool_;
   VkDescriptorSet set_ = VK_NULL_HANDLE;
   Buffer uniforms_, views_;
   bool manualFilter_ = true;
   bool pieces_ = false;
+  bool paged_ = false;
   bool hardwareTrilinear_ = false;
   // Framebuffers of the current target (src/PassSetup.hpp).
   std::unique_ptr<TargetFramebuffers> framebuffers_;

@@ -16,6 +16,7 @@
 
 #include "renderer/Buffer.hpp"
 #include "renderer/GpuImage.hpp"
+#include "renderer/VolumeBinding.hpp"
 #include "scene/Preintegration.hpp"
 #include "scene/RenderParams.hpp"
 #include "scene/Volume.hpp"
@@ -23,6 +24,9 @@
 namespace thinvol::gpu {
 
 struct MarchUniforms;
+
+// The texture format of a voxel type, and the factor back to data units.
+VkFormat volumeTextureFormat(VoxelType type, float& scale);
 
 // Limits of one texture piece; 0 takes the device's (maxImageDimension3D,
 // and for bytes its device-local budget).
@@ -33,7 +37,10 @@ struct VolumeTextureLimits {
 
 class VolumeTexture {
  public:
-  static constexpr int kMaxPieces = 8;  // shaders/volume_sampling.glsl's kMaxVolumePieces
+  static constexpr int kMaxPieces = VolumeBinding::kMaxPieces;
+  // The page table block's fixed part (shaders/paged_sampling.glsl): the
+  // size of the stand-in bound at binding 10.
+  static constexpr VkDeviceSize kNoPageTableBytes = 1024;
 
   VolumeTexture() = default;
   // Unsupported "volume too large for the GPU: ..." when it needs more than
@@ -66,12 +73,15 @@ class VolumeTexture {
   // one that differs from the current (dvr with p.preintegrated), and fills
   // the uniforms the march reads (skipping, pieces, table, thickness).
   void prepare(const RenderParams& p, double minSpacing, MarchUniforms& u);
+  // Everything the passes bind (bindings 10 and 11: stand-ins).
+  VolumeBinding binding() const;
 
  private:
   std::vector<GpuImage> pieces_;
   DeviceHandle<VkSampler> sampler_;
   Buffer bricks_;
-  Buffer table_;  // host-visible: rewritten when the transfer function changes
+  Buffer noPages_;  // bindings 10 and 11 of the paged variant, unread
+  Buffer table_;    // host-visible: rewritten when the transfer function changes
   PreintegrationTable tableCpu_;
   glm::ivec3 dims_{0}, pieceGrid_{1}, pieceCells_{1};
   glm::ivec3 brickCount_{0};

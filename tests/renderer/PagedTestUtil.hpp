@@ -1,0 +1,101 @@
+// Helpers of the paged-volume tests: an in-memory multiresolution source
+// (2x2x2 averages, NGFF placement: a coarse voxel's centre is the mean of
+// its fine ones'), the PagedVolumeDesc of a source, and uploads of built
+// bricks until the renderer has taken them all.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <vector>
+
+#include "renderer/Renderer.hpp"
+#include "scene/BrickBuilder.hpp"
+#include "scene/VolumeSource.hpp"
+
+namespace thinvol::test {
+
+// The 2x2x2 mean of v (clamped at odd edges), rounded to v's type.
+inline Volume halve(const Volume& v) {
+  const glm::ivec3 d = v.dims(), h = (d + 1) / 2;
+  Volume out(h, v.type());
+  for (int k = 0; k < h.z; ++k)
+    for (int j = 0; j < h.y; ++j)
+      for (int i = 0; i < h.x; ++i) {
+        double s = 0.0;
+        for (int c = 0; c < 8; ++c) {
+          const glm::ivec3 p =
+              glm::min(2 * glm::ivec3(i, j, k) + glm::ivec3(c & 1, (c >> 1) & 1, c >> 2), d - 1);
+          s += v.voxel(p.x, p.y, p.z);
+        }
+        out.setVoxel(i, j, k, s / 8.0);
+      }
+  out.setSpacing(2.0 * v.spacing());
+  out.setDirection(v.direction());
+  out.setOrigin(v.indexToPhysical(glm::dvec3(0.5)));
+  out.updateStatistics();
+  return out;
+}
+
+class PyramidSource final : public VolumeSource {
+ public:
+  PyramidSource(const Volume& finest, int levels) {
+    name_ = "pyramid";
+    format_ = "in memory";
+    type_ = finest.type();
+    volumes_.push_back(finest);
+    for (int l = 1; l < levels; ++l) volumes_.push_back(halve(volumes_.back()));
+    for (const Volume& v : volumes_) {
+      SourceLevel s;
+      s.dims = v.dims();
+      s.chunk = v.dims();  // one chunk per level
+      s.spacing = v.spacing();
+      s.origin = v.origin();
+      s.direction = v.direction();
+      levels_.push_back(s);
+    }
+  }
+  std::vector<Result<ChunkData>> readChunks(int level,
+                                            std::span<const glm::ivec3> chunks) override {
+    std::vector<Result<ChunkData>> out;
+    for (std::size_t i = 0; i < chunks.size(); ++i) {
+      const auto b = volumes_[std::size_t(level)].bytes();
+      out.emplace_back(ChunkData(std::vector<std::byte>(b.begin(), b.end())));
+    }
+    return out;
+  }
+  const Volume& volume(int level) const { return volumes_[std::size_t(level)]; }
+
+ private:
+  std::vector<Volume> volumes_;
+};
+
+inline gpu::PagedVolumeDesc pagedDesc(const VolumeSource& src, const Volume& finest, int brickSize,
+                                      VkDeviceSize poolBytes, VkDeviceSize budget) {
+  gpu::PagedVolumeDesc d;
+  for (int l = 0; l < src.levelCount(); ++l) d.levels.push_back(src.level(l));
+  d.type = src.type();
+  auto [lo, hi] = finest.valueRange();
+  d.valueMin = lo;
+  d.valueMax = hi;
+  d.brickSize = brickSize;
+  d.poolBytes = poolBytes;
+  d.uploadBytesPerFrame = budget;
+  return d;
+}
+
+inline std::vector<gpu::BrickUpload> uploadsOf(const std::vector<BuiltBrick>& bricks) {
+  std::vector<gpu::BrickUpload> u;
+  for (const BuiltBrick& b : bricks) u.push_back(gpu::uploadOf(b));
+  return u;
+}
+
+// Uploads every brick (one call: the budget must hold them).
+inline void uploadAll(gpu::Renderer& r, const std::vector<BuiltBrick>& bricks) {
+  auto u = uploadsOf(bricks);
+  auto res = r.uploadBricks(u);
+  ASSERT_TRUE(res.ok()) << res.error().message();
+  ASSERT_EQ(res->accepted, u.size());
+}
+
+}  // namespace thinvol::test
