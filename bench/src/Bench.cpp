@@ -1,5 +1,6 @@
 // runBench: the parts of the bench in one run on one device, in the order
 // that keeps each part's GPU state its own (each uploads its own scene).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -29,7 +30,25 @@ void runBrush(BenchContext& ctx, nlohmann::json& out) {
 
 }  // namespace
 
+const std::vector<std::string>& benchPartNames() {
+  static const std::vector<std::string> names = {
+      "sweeps",      "thin_over_plain", "views",   "external", "miniature",
+      "ess_context", "stability",       "scaling", "brush",    "streaming"};
+  return names;
+}
+
 Result<BenchReport> runBench(const BenchConfig& config) {
+  for (const std::string& part : config.parts)
+    if (std::find(benchPartNames().begin(), benchPartNames().end(), part) ==
+        benchPartNames().end()) {
+      std::string known;
+      for (const std::string& n : benchPartNames()) known += (known.empty() ? "" : ", ") + n;
+      return badInput("--part", "unknown part " + part + " (known: " + known + ")");
+    }
+  auto selected = [&](const char* name) {
+    return config.parts.empty() ||
+           std::find(config.parts.begin(), config.parts.end(), name) != config.parts.end();
+  };
   BenchContext ctx;
   ctx.config = config;
   ctx.sizes = sizesFor(config);
@@ -58,6 +77,7 @@ Result<BenchReport> runBench(const BenchConfig& config) {
     ctx.log("no Vulkan device (" + renderer.error().message() + "): CPU parts only");
   }
   auto phase = [&](const char* name, auto&& run) -> Result<void> {
+    if (!selected(name)) return {};
     auto t0 = std::chrono::steady_clock::now();
     ctx.log(std::string(name) + " ...");
     TV_TRY(run());
@@ -80,6 +100,7 @@ Result<BenchReport> runBench(const BenchConfig& config) {
     runBrush(ctx, out);
     return {};
   }));
+  TV_TRY(phase("streaming", [&] { return runStreaming(ctx, out); }));
   // The ratios this build cannot measure, each with the reason.
   const std::pair<const char*, const char*> missing[] = {
       {"ess_speedup_context", ctx.gpu
@@ -97,7 +118,9 @@ Result<BenchReport> runBench(const BenchConfig& config) {
       {"miniature_over_thin", "no Vulkan device"},
       {"miniature_offscreen_over_thin", "no Vulkan device"},
   };
+  if (!config.parts.empty()) out["parts"] = config.parts;
   for (const auto& [name, why] : missing) {
+    if (!config.parts.empty()) break;  // only a whole run says what it could not measure
     const bool said =
         out.contains("ratios_not_measured") && out["ratios_not_measured"].contains(name);
     if (!out["ratios"].contains(name) && !said) out["ratios_not_measured"][name] = why;

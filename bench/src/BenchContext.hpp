@@ -120,5 +120,6 @@ Result<void> runMiniatureRatios(BenchContext& ctx, nlohmann::json& out);
 Result<void> runContextEss(BenchContext& ctx, nlohmann::json& out);
 Result<void> runStability(BenchContext& ctx, nlohmann::json& out);
 Result<void> runScaling(BenchContext& ctx, nlohmann::json& out);
+Result<void> runStreaming(BenchContext& ctx, nlohmann::json& out);
 
 }  // namespace thinvol::bench

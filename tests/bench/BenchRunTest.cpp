@@ -1,6 +1,6 @@
 // `thinvol bench --tiny` as a user runs it: the JSON follows issue 6's
 // schema (and the ratios added since: external images, two-view frames, the
-// world-in-miniature), the stress test finds no non-finite value, errors
+// world-in-miniature, streaming), the stress test finds no non-finite value, errors
 // fall as the step shrinks, and the run leaves no validation message.
 #include <gtest/gtest.h>
 
@@ -14,6 +14,45 @@ namespace thinvol::test {
 namespace {
 
 class BenchRun : public CliFixture {};
+
+// The streaming part (issue 12): the 10^12-voxel procedural scroll, its
+// shell's bricks at level 0 and the coarsest level, read through the cache
+// within its budget; no on-disk store without --zarr-dir; rendering pending.
+void expectStreamingKeys(const nlohmann::json& d) {
+  ASSERT_TRUE(d.contains("streaming"));
+  const auto& st = d["streaming"];
+  ASSERT_TRUE(st.contains("procedural")) << st.dump(2);
+  const auto& p = st["procedural"];
+  for (const char* key : {"open_ms", "dims", "voxels", "bytes", "levels", "shell", "level0",
+                          "coarsest", "compute", "first_image", "full_resolution", "cache", "rss"})
+    ASSERT_TRUE(p.contains(key)) << key << " in " << p.dump(2);
+  EXPECT_GE(p["voxels"].get<double>(), 1e12);
+  EXPECT_LT(p["open_ms"].get<double>(), 1000.0);
+  for (const char* level : {"level0", "coarsest"})
+    for (const char* key :
+         {"bricks", "total_bricks", "fraction", "bytes", "need_bytes", "fraction_of_volume_bytes"})
+      ASSERT_TRUE(p[level].contains(key)) << level << "." << key;
+  EXPECT_GT(p["level0"]["bricks"].get<double>(), 0.0);
+  EXPECT_LT(p["level0"]["fraction"].get<double>(), 1e-3);
+  EXPECT_EQ(p["coarsest"]["bricks"], 1);
+  for (const char* part : {"first_image", "full_resolution"})
+    for (const char* key : {"bricks", "seconds", "chunks_read", "bytes_read", "need_bytes"})
+      ASSERT_TRUE(p[part].contains(key)) << part << "." << key;
+  const auto& full = p["full_resolution"];
+  EXPECT_EQ(full["chunks_read"], full["bricks"]);  // each brick read once
+  EXPECT_LE(full["bytes_read"].get<double>(), p["level0"]["bytes"].get<double>());
+  EXPECT_GT(p["compute"]["ns_per_voxel"].get<double>(), 0.0);
+  for (const char* key : {"budget_bytes", "high_water_bytes", "evictions"})
+    ASSERT_TRUE(p["cache"].contains(key)) << key;
+  EXPECT_LE(p["cache"]["high_water_bytes"].get<double>(),
+            p["cache"]["budget_bytes"].get<double>() + 8.0 * (1 << 20));
+  EXPECT_GT(p["rss"]["peak_bytes"].get<double>(), 0.0);
+  EXPECT_TRUE(st.contains("zarr_skipped"));
+  EXPECT_FALSE(st.contains("zarr"));
+  ASSERT_TRUE(st["render"].is_string());
+  EXPECT_GT(d["ratios"]["streaming_first_data_s"].get<double>(), 0.0);
+  EXPECT_GT(d["ratios"]["streaming_full_data_s"].get<double>(), 0.0);
+}
 
 TEST_F(BenchRun, TinyRunFollowsTheSchema) {
   fs::path json = dir / "bench.json", csv = dir / "bench.csv";
@@ -36,6 +75,8 @@ TEST_F(BenchRun, TinyRunFollowsTheSchema) {
   // The cases exercise the fallbacks of spec §2's robustness policy.
   EXPECT_GT(st["fallbacks"]["zero_area_face"].get<int>(), 0);
   EXPECT_GT(st["fallbacks"]["collinear_ring"].get<int>(), 0);
+
+  expectStreamingKeys(d);
 
   if (d["device"] == "none") GTEST_SKIP() << "no Vulkan device: " << d["gpu_unavailable"];
   EXPECT_EQ(d["validation"]["warnings"], 0);
@@ -115,6 +156,26 @@ TEST_F(BenchRun, TinyRunFollowsTheSchema) {
       text.rfind("scene,mode,step_voxels,preintegrated,ess,gpu_ms,frame_ms,rmse,psnr,iou\n", 0),
       0u);
   EXPECT_EQ(std::size_t(std::count(text.begin(), text.end(), '\n')), d["sweeps"].size() + 1);
+}
+
+TEST_F(BenchRun, StreamingPartAlone) {
+  fs::path json = dir / "streaming.json";
+  RunResult r = run({"bench", "--tiny", "--part", "streaming", "--json", json.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("bench: streaming procedural: first image data"), std::string::npos)
+      << r.err;
+  auto d = nlohmann::json::parse(slurp(json));
+  expectStreamingKeys(d);
+  // Only that part ran.
+  EXPECT_FALSE(d.contains("sweeps"));
+  EXPECT_FALSE(d.contains("stability"));
+  EXPECT_EQ(d["parts"], nlohmann::json::array({"streaming"}));
+}
+
+TEST_F(BenchRun, UnknownPartIsAnError) {
+  RunResult r = run({"bench", "--tiny", "--part", "nonsense", "--json", (dir / "b.json").string()});
+  expectOneErrorLine(r, "--part", "unknown part nonsense");
+  EXPECT_FALSE(fs::exists(dir / "b.json"));
 }
 
 TEST_F(BenchRun, JsonIsRequired) {

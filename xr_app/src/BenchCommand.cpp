@@ -1,6 +1,7 @@
 // thinvol bench: run time against error, the speed ratios, the stability
 // stress test and scaling (issue 6), measured side by side in one run by the
 // bench library (bench/); this file only parses options and writes files.
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -16,6 +17,9 @@ CommandRun addBenchCommand(CLI::App& app, const GlobalOptions& g) {
     int cases = -1, device = -1;
     unsigned seed = 1;
     std::string json, csv;
+    std::vector<std::string> parts;
+    std::string zarrDir, zarrCodec = "blosc-lz4";
+    std::uint64_t cacheMemoryMiB = 0;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -30,6 +34,19 @@ CommandRun addBenchCommand(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--device", o->device,
                   "Vulkan device index (default: a discrete GPU, else integrated, else CPU)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--part", o->parts,
+                  "Run only these parts (comma-separated): sweeps, thin_over_plain, views, "
+                  "external, miniature, ess_context, stability, scaling, brush, streaming")
+      ->delimiter(',');
+  cmd->add_option("--zarr-dir", o->zarrDir,
+                  "streaming: measure an on-disk OME-Zarr of the procedural scroll's crop, made "
+                  "in this folder once (8 GiB for the full run) and reused");
+  cmd->add_option("--zarr-codec", o->zarrCodec,
+                  "streaming: the store's codec (none, blosc-lz4, "
+                  "blosc-zstd, zstd)");
+  cmd->add_option("--cache-memory", o->cacheMemoryMiB,
+                  "streaming: host chunk cache budget in MiB (default 512; --tiny 64)")
+      ->check(CLI::PositiveNumber);
   return [o, &g]() -> Result<int> {
     if (o->quick && o->tiny) return badInput("--tiny", "cannot be combined with --quick");
     bench::BenchConfig c;
@@ -39,6 +56,10 @@ CommandRun addBenchCommand(CLI::App& app, const GlobalOptions& g) {
     c.stressCases = o->cases;
     c.device = o->device;
     c.seed = o->seed;
+    c.parts = o->parts;
+    c.zarrDir = o->zarrDir;
+    c.zarrCodec = o->zarrCodec;
+    c.cacheMemoryBytes = o->cacheMemoryMiB << 20;
     if (!g.quiet)
       c.log = [](const std::string& line) { std::fprintf(stderr, "bench: %s\n", line.c_str()); };
     auto report = bench::runBench(c);

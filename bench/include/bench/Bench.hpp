@@ -8,8 +8,10 @@
 //    max_dir_err_rad}, "scaling": [...]}
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -28,6 +30,15 @@ struct BenchConfig {
   int stressCases = -1;  // -1: 10^4 (full) / 1000 (quick) / 50 (tiny)
   int device = -1;       // Vulkan device index; -1: the best available
   unsigned seed = 1;     // of the stress test's random cases
+  // Parts to run, by their names in the report's "seconds" (benchPartNames);
+  // empty: all of them.
+  std::vector<std::string> parts;
+  // The streaming part: the folder of its on-disk OME-Zarr (made there once,
+  // reused; empty: no on-disk measurement), the store's codec, and the host
+  // cache budget (0: per size, 512 MiB for the full run).
+  std::string zarrDir;
+  std::string zarrCodec = "blosc-lz4";
+  std::uint64_t cacheMemoryBytes = 0;
   // One progress line at a time (no newline); may be empty.
   std::function<void(const std::string&)> log;
 };
@@ -37,8 +48,12 @@ struct BenchReport {
   std::string sweepsCsv;  // one row per sweep entry, the schema's keys as columns
 };
 
-// Runs everything. Without a usable Vulkan device the GPU figures are left
-// out (the report says why in "gpu_unavailable") and the CPU parts still run.
+// "sweeps", "thin_over_plain", ..., "streaming", in the order they run.
+const std::vector<std::string>& benchPartNames();
+
+// Runs everything (or config.parts; an unknown name is BadInput). Without a usable Vulkan device
+// the GPU figures are left out (the report says why in "gpu_unavailable") and the CPU parts still
+// run.
 Result<BenchReport> runBench(const BenchConfig& config);
 
 }  // namespace thinvol::bench
