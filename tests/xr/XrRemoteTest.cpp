@@ -180,13 +180,15 @@ TEST_F(XrRemote, ControllerPaintsGrabsAndCyclesTools) {
   EXPECT_EQ(v.at("tool").at("tool").get<std::string>(), "both");
   EXPECT_EQ(v.at("tool").at("sign").get<int>(), -1);
   // Full deflection for about a second: at most doubled / halved (frames
-  // longer than 0.1 s count as 0.1 s), and clearly moved.
+  // longer than 0.1 s count as 0.1 s), and clearly moved. The release reaches
+  // the runtime up to ~0.2 s late on a loaded machine (seen: 1.1 s held under
+  // ctest -j2), hence 15 % and not less.
   const double strength = v.at("tool").at("strength").get<double>();
   const double angle = v.at("tool").at("angle_deg").get<double>();
   EXPECT_GT(strength, 2.1);
-  EXPECT_LT(strength, 4.0 * 1.05);
+  EXPECT_LT(strength, 4.0 * 1.15);
   EXPECT_LT(angle, 2.5 / 1.05);
-  EXPECT_GT(angle, 1.25 / 1.05);
+  EXPECT_GT(angle, 1.25 / 1.15);
 
   // Grab: the panel moved rigidly with the grip, by P1 - P0.
   const glm::dmat4 T0 = matrixOf(v.at("panel").at("initial_T_local_flat_column_major"));
