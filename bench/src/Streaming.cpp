@@ -1,4 +1,5 @@
-// The streaming part (issue 12 item 7): the 10¹²-voxel procedural scroll
+// The streaming part: how fast the shell's bricks of a huge volume become
+// resident (out-of-core reading, measured): the 10¹²-voxel procedural scroll
 // and, with --zarr-dir, an on-disk OME-Zarr of its crop (made once), side by
 // side: time to open, the shell's brick set at level 0 and the coarsest
 // level, the time until the coarsest level's shell bricks are resident (the

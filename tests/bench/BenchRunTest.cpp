@@ -15,7 +15,7 @@ namespace {
 
 class BenchRun : public CliFixture {};
 
-// The streaming part (issue 12): the 10^12-voxel procedural scroll, its
+// The streaming part (out-of-core reading): the 10^12-voxel procedural scroll, its
 // shell's bricks at level 0 and the coarsest level, read through the cache
 // within its budget; no on-disk store without --zarr-dir; rendering pending.
 void expectStreamingKeys(const nlohmann::json& d) {
