@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "HttpTestServer.hpp"
+#include "TempDir.hpp"
 #include "scene/ByteStore.hpp"
 
 namespace fs = std::filesystem;
@@ -37,9 +38,7 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double secondsSince(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using thinvol::test::secondsSince;
 
 Bytes pattern(std::size_t n, unsigned seed) {
   std::mt19937 rng(seed);

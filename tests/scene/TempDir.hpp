@@ -6,13 +6,36 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <system_error>
 #include <utility>
 
+#include "scene/Volume.hpp"
+
 namespace thinvol::test {
+
+inline double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Voxels that differ from their neighbours, negative for int16 and fractional
+// for float32 (geometry left at the defaults): for reader round trips.
+inline Volume patternVolume(glm::ivec3 dims, VoxelType type) {
+  Volume v(dims, type);
+  for (int k = 0; k < dims.z; ++k)
+    for (int j = 0; j < dims.y; ++j)
+      for (int i = 0; i < dims.x; ++i) {
+        double x = double((i * 7 + j * 13 + k * 29) % 251);
+        if (type == VoxelType::I16) x = x * 100 - 12000;
+        if (type == VoxelType::U16) x = x * 250 + 3;
+        if (type == VoxelType::F32) x = x * 0.25 - 20.125;
+        v.setVoxel(i, j, k, x);
+      }
+  return v;
+}
 
 class TempDirTest : public ::testing::Test {
  protected:

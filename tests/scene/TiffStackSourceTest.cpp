@@ -29,9 +29,7 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double secondsSince(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using test::secondsSince;
 
 class TiffStackSourceTest : public test::TempDirTest {
  protected:
@@ -49,16 +47,7 @@ class TiffStackSourceTest : public test::TempDirTest {
 };
 
 Volume makeVolume(glm::ivec3 dims, VoxelType type) {
-  Volume v(dims, type);
-  for (int k = 0; k < dims.z; ++k)
-    for (int j = 0; j < dims.y; ++j)
-      for (int i = 0; i < dims.x; ++i) {
-        double x = double((i * 7 + j * 13 + k * 29) % 251);
-        if (type == VoxelType::I16) x = x * 100 - 12000;
-        if (type == VoxelType::U16) x = x * 250 + 3;
-        if (type == VoxelType::F32) x = x * 0.25 - 20.125;
-        v.setVoxel(i, j, k, x);
-      }
+  Volume v = test::patternVolume(dims, type);
   v.setSpacing({0.5, 0.3, 2.0});
   v.updateStatistics();
   return v;
