@@ -5,6 +5,8 @@
 #include <glm/glm.hpp>
 
 #include "renderer/Buffer.hpp"
+#include "renderer/Device.hpp"
+#include "renderer/DeviceHandle.hpp"
 #include "scene/Preintegration.hpp"
 #include "scene/RenderParams.hpp"
 
@@ -27,5 +29,8 @@ void prepareMarch(const RenderParams& p, double minSpacing, double valueMin, dou
                   bool haveBricks, Buffer& table, PreintegrationTable& tableCpu, MarchUniforms& u);
 // The (zeroed) host-visible buffer of the pre-integration table.
 Result<Buffer> createPreintegrationBuffer(const Device& device, MemoryAllocator& allocator);
+// The sampler of a volume texture or the brick pool: linear or nearest,
+// clamped to the edge (= the CPU's clamp of the index to [0, dims-1]).
+DeviceHandle<VkSampler> createVolumeSampler(const Device& device, bool linear, const char* name);
 
 }  // namespace thinvol::gpu

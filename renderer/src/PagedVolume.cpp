@@ -153,15 +153,7 @@ Result<PagedVolume> PagedVolume::create(const Device& device, MemoryAllocator& a
   if (!table) return table.error();
   pv.table_ = std::move(*table);
 
-  VkSamplerCreateInfo s{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
-  s.magFilter = s.minFilter = pv.hardwareFilter_ ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
-  s.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
-  s.addressModeU = s.addressModeV = s.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-  s.maxLod = 0.0f;
-  VkSampler sampler = VK_NULL_HANDLE;
-  CHECK_VK(vkCreateSampler(device.handle(), &s, nullptr, &sampler));
-  pv.sampler_ = DeviceHandle<VkSampler>(device.handle(), sampler, vkDestroySampler);
-  device.setName(sampler, VK_OBJECT_TYPE_SAMPLER, "brick pool sampler");
+  pv.sampler_ = createVolumeSampler(device, pv.hardwareFilter_, "brick pool sampler");
 
   pv.slotEntry_.assign(slots, kFree);
   pv.slotPinned_.assign(slots, false);

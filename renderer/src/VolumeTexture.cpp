@@ -234,16 +234,7 @@ Result<VolumeTexture> VolumeTexture::upload(const Device& device, MemoryAllocato
   tex.valueMin_ = vlo;
   tex.valueMax_ = vhi;
 
-  VkSamplerCreateInfo s{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
-  s.magFilter = s.minFilter = tex.hardwareFilter_ ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
-  s.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
-  // Clamp to edge = the CPU's clamp of the index to [0, dims-1].
-  s.addressModeU = s.addressModeV = s.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-  s.maxLod = 0.0f;
-  VkSampler sampler = VK_NULL_HANDLE;
-  CHECK_VK(vkCreateSampler(device.handle(), &s, nullptr, &sampler));
-  tex.sampler_ = DeviceHandle<VkSampler>(device.handle(), sampler, vkDestroySampler);
-  device.setName(sampler, VK_OBJECT_TYPE_SAMPLER, "volume sampler");
+  tex.sampler_ = createVolumeSampler(device, tex.hardwareFilter_, "volume sampler");
   return tex;
 }
 
@@ -279,6 +270,18 @@ Result<Buffer> createPreintegrationBuffer(const Device& device, MemoryAllocator&
   if (!table) return table.error();
   std::memset(table->mapped(), 0, table->size());
   return std::move(*table);
+}
+
+DeviceHandle<VkSampler> createVolumeSampler(const Device& device, bool linear, const char* name) {
+  VkSamplerCreateInfo s{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+  s.magFilter = s.minFilter = linear ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
+  s.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+  s.addressModeU = s.addressModeV = s.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  s.maxLod = 0.0f;
+  VkSampler sampler = VK_NULL_HANDLE;
+  CHECK_VK(vkCreateSampler(device.handle(), &s, nullptr, &sampler));
+  device.setName(sampler, VK_OBJECT_TYPE_SAMPLER, name);
+  return DeviceHandle<VkSampler>(device.handle(), sampler, vkDestroySampler);
 }
 
 void VolumeTexture::prepare(const RenderParams& p, double minSpacing, MarchUniforms& u) {
