@@ -28,41 +28,15 @@ double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// The (B + 2)³ slot of one brick from the cache's chunks (uint16).
-Result<BuiltBrick> buildFromCache(ChunkCache& cache, const SourceLevel& l, int level,
-                                  glm::ivec3 brick) {
-  const glm::ivec3 lo = glm::max(brick * kBrick - 1, glm::ivec3(0));
-  const glm::ivec3 hi = glm::min(brick * kBrick + kBrick + 1, l.dims);
-  const glm::ivec3 size = hi - lo;
-  std::vector<std::uint16_t> box(std::size_t(size.x) * size.y * size.z);
-  const glm::ivec3 c0 = lo / l.chunk, c1 = (hi - 1) / l.chunk;
-  std::vector<ChunkKey> keys;
-  for (int z = c0.z; z <= c1.z; ++z)
-    for (int y = c0.y; y <= c1.y; ++y)
-      for (int x = c0.x; x <= c1.x; ++x) keys.push_back({level, {x, y, z}});
+// The (B + 2)³ slot of one brick, its chunks read through the cache.
+Result<BuiltBrick> buildFromCache(ChunkCache& cache, int level, glm::ivec3 brick) {
+  const std::vector<ChunkKey> keys =
+      BrickBuilder::chunksOf(cache.source().level(level), level, kBrick, brick);
   auto chunks = cache.get(keys);
   if (!chunks) return chunks.error();
-  for (std::size_t i = 0; i < keys.size(); ++i) {
-    const CachedChunk& c = *(*chunks)[i];
-    const glm::ivec3 clo = keys[i].chunk * l.chunk;
-    const glm::ivec3 a = glm::max(lo, clo), b = glm::min(hi, clo + l.chunk);
-    const auto* src = reinterpret_cast<const std::uint16_t*>(c.bytes.data());
-    for (int z = a.z; z < b.z; ++z)
-      for (int y = a.y; y < b.y; ++y) {
-        std::uint16_t* dst =
-            box.data() + (std::size_t(z - lo.z) * size.y + (y - lo.y)) * size.x + (a.x - lo.x);
-        if (c.uniform) {
-          std::fill(dst, dst + (b.x - a.x), std::uint16_t(c.value));
-        } else {
-          const glm::ivec3 q = glm::ivec3(a.x, y, z) - clo;
-          std::memcpy(dst, src + (std::size_t(q.z) * l.chunk.y + q.y) * l.chunk.x + q.x,
-                      std::size_t(b.x - a.x) * 2);
-        }
-      }
-  }
-  return BrickBuilder::fromBox(
-      VoxelType::U16, l.dims, kBrick, brick, lo, size,
-      std::span<const std::byte>(reinterpret_cast<const std::byte*>(box.data()), box.size() * 2));
+  auto b = BrickBuilder::fromCache(cache, level, kBrick, brick);
+  if (!b) return Error{ErrorCode::Internal, "cache", "a brick's chunks left the cache"};
+  return std::move(*b);
 }
 
 }  // namespace
@@ -100,7 +74,7 @@ Result<nlohmann::json> renderStreamed(BenchContext& ctx, VolumeSource& source, c
   ChunkCache cache(source, cacheBytes, 0);
   std::vector<BuiltBrick> built;
   for (std::uint64_t k : coarse.keys()) {
-    auto b = buildFromCache(cache, source.level(top), top, coarse.brick(k));
+    auto b = buildFromCache(cache, top, coarse.brick(k));
     if (!b) return b.error();
     built.push_back(std::move(*b));
   }
@@ -134,7 +108,7 @@ Result<nlohmann::json> renderStreamed(BenchContext& ctx, VolumeSource& source, c
   int stalled = 0;
   while (next < keys.size() || !pending.empty()) {
     while (pending.size() < 256 && next < keys.size()) {
-      auto b = buildFromCache(cache, source.level(0), 0, fine.brick(keys[next++]));
+      auto b = buildFromCache(cache, 0, fine.brick(keys[next++]));
       if (!b) return b.error();
       pending.push_back(std::move(*b));
     }

@@ -101,12 +101,18 @@ Result<PagedVolume> PagedVolume::create(const Device& device, MemoryAllocator& a
     return Error{ErrorCode::Unsupported, "gpu",
                  "the brick pool of " + std::to_string(poolBytes) + " bytes holds no brick of " +
                      std::to_string(slotBytes) + " bytes"};
-  // Rows of slots first: small pools get exactly the slots they pay for,
-  // large ones lose less than a plane of slots.
-  glm::ivec3 n;
-  n.x = int(std::min(want, perAxis));
-  n.y = int(std::min(want / std::uint64_t(n.x), perAxis));
-  n.z = int(std::min(want / (std::uint64_t(n.x) * std::uint64_t(n.y)), perAxis));
+  // The grid of at most `want` slots that holds the most (most pools get
+  // exactly the slots they pay for).
+  glm::ivec3 n(1);
+  std::uint64_t best = 0;
+  for (std::uint64_t x = 1; x <= std::min(want, perAxis) && best < want; ++x)
+    for (std::uint64_t y = 1; y <= std::min(want / x, perAxis) && best < want; ++y) {
+      const std::uint64_t z = std::min(want / (x * y), perAxis);
+      if (x * y * z > best) {
+        best = x * y * z;
+        n = glm::ivec3(int(x), int(y), int(z));
+      }
+    }
   pv.poolSlots_ = n;
   header.info = glm::ivec4(nl, B, S, 0);
   header.poolSlots = glm::ivec4(n, 0);

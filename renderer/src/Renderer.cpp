@@ -73,9 +73,7 @@ Result<void> Renderer::setPagedVolume(const PagedVolumeDesc& desc) {
   if (!device_->fragmentStores())
     return Error{ErrorCode::Unsupported, "gpu",
                  "paged volumes need fragmentStoresAndAtomics, which this device lacks"};
-  VkDeviceSize pool = desc.poolBytes > 0 ? desc.poolBytes
-                      : gpuMemory_ > 0   ? gpuMemory_
-                                         : device_->deviceLocalBudget() / 2;
+  const VkDeviceSize pool = desc.poolBytes > 0 ? desc.poolBytes : pagedMemoryLimit();
   auto pv = PagedVolume::create(*device_, *allocator_, desc, pool);
   if (!pv) return pv.error();
   paged_ = std::move(*pv);
@@ -84,6 +82,10 @@ Result<void> Renderer::setPagedVolume(const PagedVolumeDesc& desc) {
   setVolumeSpace(desc.levels.front());
   bindVolume();
   return {};
+}
+
+VkDeviceSize Renderer::pagedMemoryLimit() const {
+  return gpuMemory_ > 0 ? gpuMemory_ : device_->deviceLocalBudget() / 2;
 }
 
 Result<BrickUploadResult> Renderer::uploadBricks(std::span<const BrickUpload> bricks) {

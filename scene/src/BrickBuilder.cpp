@@ -36,6 +36,37 @@ double loadValue(VoxelType type, const std::byte* p) {
   return 0.0;
 }
 
+// n voxels of one value in the type's bytes.
+std::vector<std::byte> uniformRow(VoxelType type, double value, std::size_t n) {
+  const std::size_t vb = bytesPerVoxel(type);
+  std::byte one[4];
+  switch (type) {
+    case VoxelType::U8: {
+      const auto v = std::uint8_t(value);
+      std::memcpy(one, &v, 1);
+      break;
+    }
+    case VoxelType::I16: {
+      const auto v = std::int16_t(value);
+      std::memcpy(one, &v, 2);
+      break;
+    }
+    case VoxelType::U16: {
+      const auto v = std::uint16_t(value);
+      std::memcpy(one, &v, 2);
+      break;
+    }
+    case VoxelType::F32: {
+      const auto v = float(value);
+      std::memcpy(one, &v, 4);
+      break;
+    }
+  }
+  std::vector<std::byte> row(n * vb);
+  for (std::size_t i = 0; i < n; ++i) std::memcpy(row.data() + i * vb, one, vb);
+  return row;
+}
+
 }  // namespace
 
 BrickBuilder::BrickBuilder(VolumeSource& source, int brickSize)
@@ -98,6 +129,60 @@ BuiltBrick BrickBuilder::fromBox(VoxelType type, glm::ivec3 dims, int brickSize,
     out.voxels.clear();
     out.voxels.shrink_to_fit();
   }
+  return out;
+}
+
+std::vector<ChunkKey> BrickBuilder::chunksOf(const SourceLevel& l, int level, int brickSize,
+                                             glm::ivec3 brick) {
+  const glm::ivec3 lo = glm::max(brick * brickSize - 1, glm::ivec3(0));
+  const glm::ivec3 hi = glm::min(brick * brickSize + brickSize + 1, l.dims);
+  const glm::ivec3 c0 = lo / l.chunk, c1 = (hi - 1) / l.chunk;
+  std::vector<ChunkKey> keys;
+  for (int z = c0.z; z <= c1.z; ++z)
+    for (int y = c0.y; y <= c1.y; ++y)
+      for (int x = c0.x; x <= c1.x; ++x) keys.push_back({level, {x, y, z}});
+  return keys;
+}
+
+std::optional<BuiltBrick> BrickBuilder::fromCache(ChunkCache& cache, int level, int brickSize,
+                                                  glm::ivec3 brick) {
+  const VolumeSource& source = cache.source();
+  const SourceLevel& l = source.level(level);
+  const std::vector<ChunkKey> keys = chunksOf(l, level, brickSize, brick);
+  std::vector<std::shared_ptr<const CachedChunk>> chunks;
+  chunks.reserve(keys.size());
+  for (const ChunkKey& k : keys) {
+    chunks.push_back(cache.find(k));
+    if (!chunks.back()) return std::nullopt;
+  }
+  const std::size_t vb = bytesPerVoxel(source.type());
+  const glm::ivec3 lo = glm::max(brick * brickSize - 1, glm::ivec3(0));
+  const glm::ivec3 hi = glm::min(brick * brickSize + brickSize + 1, l.dims);
+  const glm::ivec3 size = hi - lo;
+  std::vector<std::byte> box(std::size_t(size.x) * size.y * size.z * vb);
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const CachedChunk& c = *chunks[i];
+    const glm::ivec3 clo = keys[i].chunk * l.chunk;
+    const glm::ivec3 a = glm::max(lo, clo), b = glm::min(hi, clo + l.chunk);
+    const std::size_t run = std::size_t(b.x - a.x) * vb;
+    std::vector<std::byte> fill;
+    if (c.uniform) fill = uniformRow(source.type(), c.value, std::size_t(b.x - a.x));
+    for (int z = a.z; z < b.z; ++z)
+      for (int y = a.y; y < b.y; ++y) {
+        std::byte* dst =
+            box.data() + ((std::size_t(z - lo.z) * size.y + (y - lo.y)) * size.x + (a.x - lo.x)) * vb;
+        if (c.uniform) {
+          std::memcpy(dst, fill.data(), run);
+        } else {
+          const glm::ivec3 q = glm::ivec3(a.x, y, z) - clo;
+          std::memcpy(dst,
+                      c.bytes.data() + ((std::size_t(q.z) * l.chunk.y + q.y) * l.chunk.x + q.x) * vb,
+                      run);
+        }
+      }
+  }
+  BuiltBrick out = fromBox(source.type(), l.dims, brickSize, brick, lo, size, box);
+  out.level = level;
   return out;
 }
 

@@ -142,10 +142,12 @@ Result<std::vector<std::shared_ptr<const CachedChunk>>> ChunkCache::get(
     auto results = source_.readChunks(level, chunks);
     for (std::size_t r = 0; r < chunks.size(); ++r) {
       if (!results[r].ok()) return results[r].error();
+      const std::uint64_t bytes = results[r]->has_value() ? (*results[r])->size() : 0;
       auto chunk = std::make_shared<const CachedChunk>(
           summarize(source_, level, chunks[r], std::move(results[r]).value()));
       out[missing[start + r]] = chunk;
       std::lock_guard lock(mutex_);
+      stats_.bytesRead += bytes;
       insertLocked(keys[missing[start + r]], std::move(chunk));
     }
     start = end;
@@ -209,15 +211,18 @@ void ChunkCache::loaderLoop() {
     auto results = source_.readChunks(level, chunks);
     std::vector<std::shared_ptr<const CachedChunk>> decoded(batch.size());
     std::optional<Error> error;
+    std::uint64_t bytes = 0;
     for (std::size_t i = 0; i < batch.size(); ++i) {
       if (!results[i].ok()) {
         if (!error) error = results[i].error();
         continue;
       }
+      if (results[i]->has_value()) bytes += (*results[i])->size();
       decoded[i] = std::make_shared<const CachedChunk>(
           summarize(source_, level, chunks[i], std::move(results[i]).value()));
     }
     lock.lock();
+    stats_.bytesRead += bytes;
     for (std::size_t i = 0; i < batch.size(); ++i) {
       inFlight_.erase(batch[i]);
       if (!decoded[i]) continue;
@@ -244,6 +249,15 @@ bool ChunkCache::waitIdle(double timeoutSeconds) {
   std::unique_lock lock(mutex_);
   return idle_.wait_for(lock, std::chrono::duration<double>(timeoutSeconds), [&] {
     return loaderError_ ||
+           (inFlight_.empty() &&
+            std::all_of(queue_.begin(), queue_.end(), [](const auto& t) { return t.empty(); }));
+  });
+}
+
+bool ChunkCache::waitArrived(double timeoutSeconds) {
+  std::unique_lock lock(mutex_);
+  return idle_.wait_for(lock, std::chrono::duration<double>(timeoutSeconds), [&] {
+    return loaderError_ || !arrived_.empty() ||
            (inFlight_.empty() &&
             std::all_of(queue_.begin(), queue_.end(), [](const auto& t) { return t.empty(); }));
   });

@@ -122,18 +122,28 @@ Result<void> VolumeSource::readBox(int levelIndex, glm::ivec3 lo, glm::ivec3 hi,
 }
 
 Result<Volume> VolumeSource::readLevel(int levelIndex, std::uint64_t maxBytes) {
+  return readBoxVolume(levelIndex, glm::ivec3(0), level(levelIndex).dims, maxBytes);
+}
+
+Result<Volume> VolumeSource::readBoxVolume(int levelIndex, glm::ivec3 lo, glm::ivec3 hi,
+                                           std::uint64_t maxBytes) {
   const SourceLevel& l = level(levelIndex);
-  const std::uint64_t bytes = l.voxelCount() * bytesPerVoxel(type_);
+  const glm::ivec3 size = hi - lo;
+  const std::uint64_t bytes =
+      std::uint64_t(size.x) * std::uint64_t(size.y) * std::uint64_t(size.z) * bytesPerVoxel(type_);
+  const bool whole = lo == glm::ivec3(0) && hi == l.dims;
   if (bytes > maxBytes)
     return Error{ErrorCode::Unsupported, name_,
-                 "level " + std::to_string(levelIndex) + " needs " + std::to_string(bytes >> 20) +
+                 (whole ? "level " + std::to_string(levelIndex)
+                        : "the view's box of level " + std::to_string(levelIndex)) +
+                     " needs " + std::to_string(bytes >> 20) +
                      " MiB, more than the memory budget of " + std::to_string(maxBytes >> 20) +
                      " MiB (--max-memory)"};
-  Volume volume(l.dims, type_);
+  Volume volume(size, type_);
   volume.setSpacing(l.spacing);
-  volume.setOrigin(l.origin);
+  volume.setOrigin(l.origin + l.direction * (l.spacing * glm::dvec3(lo)));
   volume.setDirection(l.direction);
-  TV_TRY(readBox(levelIndex, glm::ivec3(0), l.dims, volume.bytes()));
+  TV_TRY(readBox(levelIndex, lo, hi, volume.bytes()));
   volume.updateStatistics();
   return volume;
 }

@@ -79,3 +79,57 @@ TEST_F(ChunkedSourceCli, RenderOfTheStoreEqualsRenderOfTheVolume) {
 }
 
 }  // namespace
+
+// --streaming on: the view's bricks through the GPU brick pool (or, with
+// --cpu, the box around them read into memory) give the image of the store
+// read whole, byte for byte; the plan is printed before anything is read.
+TEST_F(ChunkedSourceCli, StreamedRenderEqualsTheStoreReadWhole) {
+  ASSERT_NO_FATAL_FAILURE(makeStore());
+  auto render = [&](const std::string& out, std::vector<std::string> extra) {
+    std::vector<std::string> args = {"render", "--volume", store().string()};
+    for (auto& m : meshes()) args.push_back(m);
+    for (auto& e : {"--fit", "--size", "96", "--tf-min", "20", "--tf-max", "200"})
+      args.push_back(e);
+    for (auto& e : extra) args.push_back(e);
+    args.push_back("-o");
+    args.push_back((dir / out).string());
+    return run(args);
+  };
+  for (const char* backend : {"--gpu", "--cpu"}) {
+    std::vector<std::string> b;
+    if (std::string(backend) == "--cpu") b.push_back("--cpu");
+    auto whole = b, streamed = b;
+    whole.insert(whole.end(), {"--streaming", "off"});
+    streamed.insert(streamed.end(), {"--streaming", "on"});
+    auto a = render("whole.png", whole);
+    auto s = render("streamed.png", streamed);
+    ASSERT_EQ(a.code, 0) << a.err;
+    ASSERT_EQ(s.code, 0) << s.err;
+    EXPECT_EQ(thinvol::test::slurp(dir / "whole.png"), thinvol::test::slurp(dir / "streamed.png"))
+        << backend << "\n" << s.err;
+    if (b.empty() && s.err.find("using the CPU") == std::string::npos) {
+      const auto plan = s.err.find("streaming " + store().string() + ": level 0, ");
+      const auto done = s.err.find("bricks resident");
+      EXPECT_NE(plan, std::string::npos) << s.err;
+      EXPECT_NE(done, std::string::npos) << s.err;
+      EXPECT_LT(plan, done) << s.err;
+      EXPECT_NE(s.err.find("first the coarsest level 2"), std::string::npos) << s.err;
+    }
+  }
+  // --max-wait 0 writes what is resident at once (here nothing yet) and says so.
+  auto w = render("waited.png", {"--streaming", "on", "--max-wait", "0"});
+  ASSERT_EQ(w.code, 0) << w.err;
+  EXPECT_TRUE(fs::exists(dir / "waited.png"));
+  if (w.err.find("using the CPU") == std::string::npos) {
+    EXPECT_NE(w.err.find("--max-wait passed"), std::string::npos) << w.err;
+  }
+  // A pool too small for any level's bricks: the CPU reference, with a warning.
+  auto tiny = render("tiny.png", {"--streaming", "on", "--gpu-memory", "1K"});
+  ASSERT_EQ(tiny.code, 0) << tiny.err;
+  EXPECT_NE(tiny.err.find("using the CPU reference renderer"), std::string::npos) << tiny.err;
+  auto bad = render("bad.png", {"--streaming", "on", "--cache-memory", "lots"});
+  thinvol::test::expectOneErrorLine(bad, "--cache-memory", "not a size");
+  EXPECT_FALSE(fs::exists(dir / "bad.png"));
+  auto cpuWait = render("cw.png", {"--cpu", "--max-wait", "1"});
+  thinvol::test::expectOneErrorLine(cpuWait, "--max-wait", "applies to the GPU");
+}

@@ -6,7 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <condition_variable>
+#include <cstring>
 #include <memory>
+#include <mutex>
 #include <vector>
 
 #include "renderer/Renderer.hpp"
@@ -37,9 +41,12 @@ inline Volume halve(const Volume& v) {
   return out;
 }
 
+// The levels of `finest` (2x2x2 means) in memory, each one chunk, or
+// chunks of `chunk` voxels a side (> 0). A gate, when closed, holds every
+// read of level 0 until it opens (a slow store).
 class PyramidSource final : public VolumeSource {
  public:
-  PyramidSource(const Volume& finest, int levels) {
+  PyramidSource(const Volume& finest, int levels, int chunk = 0) {
     name_ = "pyramid";
     format_ = "in memory";
     type_ = finest.type();
@@ -48,7 +55,7 @@ class PyramidSource final : public VolumeSource {
     for (const Volume& v : volumes_) {
       SourceLevel s;
       s.dims = v.dims();
-      s.chunk = v.dims();  // one chunk per level
+      s.chunk = chunk > 0 ? glm::min(glm::ivec3(chunk), v.dims()) : v.dims();
       s.spacing = v.spacing();
       s.origin = v.origin();
       s.direction = v.direction();
@@ -57,17 +64,43 @@ class PyramidSource final : public VolumeSource {
   }
   std::vector<Result<ChunkData>> readChunks(int level,
                                             std::span<const glm::ivec3> chunks) override {
+    if (level == 0) {
+      std::unique_lock lock(gateMutex_);
+      gateCv_.wait(lock, [&] { return open_; });
+    }
+    const Volume& v = volumes_[std::size_t(level)];
+    const SourceLevel& l = levels_[std::size_t(level)];
+    const std::size_t vb = bytesPerVoxel(type_);
     std::vector<Result<ChunkData>> out;
-    for (std::size_t i = 0; i < chunks.size(); ++i) {
-      const auto b = volumes_[std::size_t(level)].bytes();
-      out.emplace_back(ChunkData(std::vector<std::byte>(b.begin(), b.end())));
+    for (glm::ivec3 c : chunks) {
+      reads_ += 1;
+      std::vector<std::byte> data(l.chunkVoxels() * vb);
+      const glm::ivec3 lo = c * l.chunk, hi = glm::min(lo + l.chunk, l.dims);
+      for (int z = lo.z; z < hi.z; ++z)
+        for (int y = lo.y; y < hi.y; ++y)
+          std::memcpy(data.data() + ((std::size_t(z - lo.z) * l.chunk.y + (y - lo.y)) * l.chunk.x) * vb,
+                      v.bytes().data() + v.linearIndex(lo.x, y, z) * vb,
+                      std::size_t(hi.x - lo.x) * vb);
+      out.emplace_back(ChunkData(std::move(data)));
     }
     return out;
   }
   const Volume& volume(int level) const { return volumes_[std::size_t(level)]; }
+  void setGate(bool open) {
+    {
+      std::lock_guard lock(gateMutex_);
+      open_ = open;
+    }
+    gateCv_.notify_all();
+  }
+  std::uint64_t reads() const { return reads_; }
 
  private:
   std::vector<Volume> volumes_;
+  std::mutex gateMutex_;
+  std::condition_variable gateCv_;
+  bool open_ = true;
+  std::atomic<std::uint64_t> reads_{0};
 };
 
 inline gpu::PagedVolumeDesc pagedDesc(const VolumeSource& src, const Volume& finest, int brickSize,

@@ -192,6 +192,40 @@ TEST_F(XrSimulated, SessionIsSavedAndContinued) {
 
 // `thinvol` with no arguments starts the XR session when a runtime answers
 // (the main job's first choice); SIGTERM ends it cleanly with exit 0.
+// A streamed OME-Zarr store (--streaming on): the session draws through the
+// brick pool while the bricks arrive (no frame waits for them), and within
+// 40 frames of the tiny store every brick is resident; no validation message.
+TEST_F(XrSimulated, StreamedStoreBecomesResidentWithoutValidationMessages) {
+  SKIP_WITHOUT_MONADO();
+  const std::string bin = THINVOL_BINARY;
+  ASSERT_EQ(std::system((quote(bin) + " demo scroll --out " + quote((dir / "scroll").string()) +
+                         " >/dev/null 2>&1")
+                            .c_str()),
+            0);
+  ASSERT_EQ(std::system((quote(bin) + " convert " + quote((dir / "scroll/volume.nrrd").string()) +
+                         " --out " + quote((dir / "s.zarr").string()) +
+                         " --chunk 32 --levels 3 >/dev/null 2>&1")
+                            .c_str()),
+            0);
+  XrRun r = run(xrEnvironment(Driver::Simulated),
+                {"xr", "--volume", (dir / "s.zarr").string(), "--curved",
+                 (dir / "scroll/curved.obj").string(), "--flat", (dir / "scroll/flat.obj").string(),
+                 "--streaming", "on", "--frames", "40", "--eye-size", "48x40"});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  expectNoValidationMessages(r);
+  EXPECT_NE(r.err.find("streaming "), std::string::npos) << r.err;
+  const auto at = r.err.find("bricks resident");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  // "..., R of W bricks resident": R == W.
+  const std::string line = r.err.substr(0, at);
+  const auto ofAt = line.rfind(" of ");
+  const auto start = line.rfind(' ', ofAt - 1);
+  const std::string resident = line.substr(start + 1, ofAt - start - 1);
+  const std::string wanted = line.substr(ofAt + 4, line.size() - ofAt - 5);
+  EXPECT_EQ(resident, wanted) << r.err;
+  EXPECT_GT(std::stoi(wanted), 0);
+}
+
 TEST_F(XrSimulated, MainJobStartsTheXrSessionWhenARuntimeAnswers) {
   SKIP_WITHOUT_MONADO();
   XrRun r = run(xrEnvironment(Driver::Simulated) + " timeout --preserve-status -s TERM 20", {});

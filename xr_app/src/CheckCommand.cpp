@@ -5,24 +5,17 @@
 
 #include "Commands.hpp"
 #include "SceneInputs.hpp"
+#include "Streaming.hpp"
 #include "scene/Curvature.hpp"
 #include "scene/Residency.hpp"
 #include "scene/Shell.hpp"
+#include "scene/VolumeIO.hpp"
 
 namespace thinvol::app {
 namespace {
 
 // The GPU brick size the streaming renderer uploads.
-constexpr int kStreamBrick = 32;
-
-std::string mib(std::uint64_t bytes) {
-  char buf[32];
-  if (bytes >= (std::uint64_t(1) << 30))
-    std::snprintf(buf, sizeof buf, "%.2f GiB", double(bytes) / double(1 << 30));
-  else
-    std::snprintf(buf, sizeof buf, "%.1f MiB", double(bytes) / double(1 << 20));
-  return buf;
-}
+const int kStreamBrick = gpu::StreamerOptions().brickSize;
 
 // A chunked source, described from its metadata alone (nothing read).
 void printSource(const VolumeSource& src) {
@@ -31,10 +24,14 @@ void printSource(const VolumeSource& src) {
   std::printf("  format       %s (read lazily)\n", src.format().c_str());
   std::printf("  dimensions   %d x %d x %d (%s), %s\n", l0.dims.x, l0.dims.y, l0.dims.z,
               std::string(toString(src.type())).c_str(),
-              mib(l0.voxelCount() * bytesPerVoxel(src.type())).c_str());
+              byteText(l0.voxelCount() * bytesPerVoxel(src.type())).c_str());
   std::printf("  spacing      %g, %g, %g mm\n", l0.spacing.x, l0.spacing.y, l0.spacing.z);
   std::printf("  origin       %g, %g, %g mm\n", l0.origin.x, l0.origin.y, l0.origin.z);
   std::printf("  fill value   %g\n", src.fillValue());
+  std::printf("  render       %s\n",
+              shouldStream(src, "auto", defaultMemoryBudget())
+                  ? "streamed: only the view's bricks, through the GPU brick pool"
+                  : "read whole (--streaming on streams it)");
   for (int l = 0; l < src.levelCount(); ++l) {
     const SourceLevel& s = src.level(l);
     std::printf("  level %-6d %d x %d x %d, chunks %d x %d x %d, spacing %g mm\n", l, s.dims.x,
@@ -54,7 +51,7 @@ void printShellBricks(const VolumeSource& src, const Shell& shell) {
     std::printf("  level %-6d %llu of %llu bricks (%.3f%%), %s\n", l,
                 static_cast<unsigned long long>(st.bricks),
                 static_cast<unsigned long long>(st.totalBricks), 100.0 * st.fraction,
-                mib(st.bytes).c_str());
+                byteText(st.bytes).c_str());
   }
 }
 
@@ -82,7 +79,7 @@ CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g) {
     if (!scene.ok()) return scene.error();
     for (const auto& w : scene->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
     const Volume& v = scene->volume;
-    const glm::ivec3 dims = scene->source ? scene->source->level(0).dims : v.dims();
+    const glm::ivec3 dims = sceneDims(*scene);
     if (scene->source) {
       printSource(*scene->source);
     } else {
@@ -120,13 +117,8 @@ CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g) {
     // Overlap of M_curv's box with the volume's physical box.
     glm::dvec3 mlo, mhi;
     shell.curvedBounds(mlo, mhi);
-    glm::dvec3 vlo(std::numeric_limits<double>::infinity()), vhi(-vlo);
-    for (int c = 0; c < 8; ++c) {
-      glm::dvec3 idx((c & 1) ? dims.x - 1 : 0, (c & 2) ? dims.y - 1 : 0, (c & 4) ? dims.z - 1 : 0);
-      glm::dvec3 p = v.indexToPhysical(idx);
-      vlo = glm::min(vlo, p);
-      vhi = glm::max(vhi, p);
-    }
+    glm::dvec3 vlo, vhi;
+    sceneVoxelBox(*scene, vlo, vhi);
     glm::dvec3 ilo = glm::max(mlo, vlo), ihi = glm::min(mhi, vhi);
     glm::dvec3 ext = glm::max(ihi - ilo, glm::dvec3(0.0)),
                mext = glm::max(mhi - mlo, glm::dvec3(1e-30));

@@ -69,7 +69,18 @@ Result<void> DesktopApp::init() {
   auto renderer = gpu::Renderer::create(ro);
   if (!renderer) return renderer.error();
   renderer_ = std::move(*renderer);
-  TV_TRY(renderer_->setVolume(data_.scene.volume));
+  if (data_.scene.source) {
+    auto so = streamerOptions(options_.streaming, data_.scene);
+    if (!so) return so.error();
+    so->uploadBytesPerPump = kInteractiveUploadBytes;
+    auto s = gpu::VolumeStreamer::create(*renderer_, *data_.scene.source,
+                                         interactiveRegion(data_.shell, data_.context.params), *so);
+    if (!s) return s.error();
+    streamer_ = std::move(*s);
+    if (!g_.quiet) printStreamPlan(streamer_->plan(), *data_.scene.source, so->brickSize);
+  } else {
+    TV_TRY(renderer_->setVolume(data_.scene.volume));
+  }
   TV_TRY(renderer_->setShell(data_.shell));
   swapchain_ = std::make_unique<DesktopSwapchain>(renderer_->device(), surface_);
   int fw = 0, fh = 0;
@@ -87,7 +98,7 @@ Result<void> DesktopApp::init() {
 
   // The panel starts from the resolved settings.
   const RenderParams& p = data_.thin.params;
-  auto [vmin, vmax] = data_.scene.volume.valueRange();
+  auto [vmin, vmax] = sceneValueRange(data_.scene);
   state_.mode = modeIndex(p.mode);
   state_.tfMin = float(p.tfMin);
   state_.tfMax = float(p.tfMax);
@@ -150,6 +161,21 @@ RenderParams DesktopApp::currentParams() const {
   return p;
 }
 
+void DesktopApp::pumpStream() {
+  if (!streamer_) return;
+  if (regionDirty_ && drag_ == Drag::None) {
+    regionDirty_ = false;
+    if (auto r = streamer_->setRegion(interactiveRegion(data_.shell, data_.context.params)); !r)
+      state_.status = r.error().message();
+  }
+  auto changed = streamer_->pump();
+  if (!changed)
+    state_.status = changed.error().message();
+  else if (*changed)
+    dirty_ = true;
+  state_.streaming = streamStatus(streamer_->progress());
+}
+
 Result<bool> DesktopApp::renderView(DesktopSwapchain::Frame& f) {
   gpu::Frame frame{state_.context ? gpu::FrameKind::Classical : gpu::FrameKind::Thin,
                    {activeCamera().camera()},
@@ -210,6 +236,7 @@ Result<bool> DesktopApp::frame(bool readBack) {
     applyPanel(a);
   }
   drawBrushFeedback();
+  pumpStream();
   DesktopSwapchain::Frame f;
   if (!swapchain_->begin(f)) {
     recreate_ = true;

@@ -24,6 +24,7 @@
 #include "Panel.hpp"
 #include "SceneInputs.hpp"
 #include "StopSignals.hpp"
+#include "Streaming.hpp"
 #include "ViewOptions.hpp"
 #include "interaction/Brush.hpp"
 #include "interaction/Selection.hpp"
@@ -42,6 +43,7 @@ struct DesktopOptions {
   std::string sessionDir;     // empty: nothing is saved
   double brushRadius = 20.0;  // screen-circle radius, pixels
   int device = -1;
+  StreamingOptions streaming;  // a streamed volume's budgets
 };
 
 // What the app starts from (DesktopCommand loads it).
@@ -78,6 +80,8 @@ class DesktopApp {
   // that waits on the acquire.
   Result<bool> renderView(DesktopSwapchain::Frame& f);
   RenderParams currentParams() const;
+  // Uploads what arrived, renews the region after an edit, the panel's line.
+  void pumpStream();
   DesktopCamera& activeCamera() { return state_.context ? contextCamera_ : thinCamera_; }
 
   // DesktopEdits.cpp
@@ -105,6 +109,10 @@ class DesktopApp {
   std::unique_ptr<StopSignals> signals_;  // first: the handlers outlive the window
   std::unique_ptr<DesktopWindow> window_;
   std::unique_ptr<gpu::Renderer> renderer_;
+  // A streamed volume (scene.source): pumped every frame, never waited on;
+  // its region follows the shell after each finished edit.
+  std::unique_ptr<gpu::VolumeStreamer> streamer_;
+  bool regionDirty_ = false;
   VkSurfaceKHR surface_ = VK_NULL_HANDLE;
   std::unique_ptr<DesktopSwapchain> swapchain_;
   std::unique_ptr<DesktopReadback> readback_;

@@ -87,6 +87,7 @@ Result<int> runDesktop(DesktopCliOptions& o, const CLI::App* cmd, const GlobalOp
   // No display: say so before loading anything.
   TV_TRY(DesktopWindow::checkDisplay());
   o.inputs.quiet = g.quiet;
+  o.inputs.streaming = o.desktop.streaming.mode;
   DesktopScene ds;
   ViewOptions view = o.view;
   const std::string& dir = o.desktop.sessionDir;
@@ -164,6 +165,7 @@ CommandRun addDesktopCommand(CLI::App& app, const GlobalOptions& g) {
                   "options; saved on exit, on S and every 10 s while editing")
       ->group("Data");
   addViewOptions(*cmd, o->view);
+  addStreamingOptions(*cmd, o->desktop.streaming, false);
   auto& d = o->desktop;
   cmd->add_option("--panel-width", d.panelWidth,
                   "Width of the panel docked right of the view, pixels (--size is the view's)")

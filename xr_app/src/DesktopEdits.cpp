@@ -321,6 +321,7 @@ void DesktopApp::drawBrushFeedback() {
 }
 
 void DesktopApp::snapshot() {
+  regionDirty_ = true;  // an edit is done: a streamed volume follows the shell
   if (options_.sessionDir.empty()) return;
   {
     std::lock_guard<std::mutex> lock(snapshotMutex_);
@@ -376,6 +377,7 @@ Result<void> DesktopApp::writeDump(const std::string& path) const {
       {"idle_frame_ms_median", median(frameTimes_)},
       {"gpu_ms_last", gpuMs_},
       {"validation_warnings", inst.warningCount()},
+      {"streaming", streamer_ ? streamJson(streamer_->progress()) : nlohmann::json()},
       {"validation_errors", inst.errorCount()},
   };
   std::ofstream f(path);

@@ -88,6 +88,7 @@ PanelActions Panel::draw(PanelState& s, float x, float y, float width, float hei
     ImGui::Text("GPU %.1f ms", s.gpuMs);
   }
   ImGui::Text("renders %zu, undo %zu", s.renders, s.undoCount);
+  if (!s.streaming.empty()) ImGui::TextWrapped("%s", s.streaming.c_str());
   if (!s.status.empty()) ImGui::TextWrapped("%s", s.status.c_str());
   ImGui::PopItemWidth();
   ImGui::End();

@@ -46,6 +46,7 @@ struct PanelState {
   double frameMs = 0.0, gpuMs = -1.0;
   std::size_t renders = 0;
   std::string status;  // one line: last save, errors
+  std::string streaming;  // a streamed volume: resident share, MB/s, pending chunks
 };
 
 // What the user asked for this frame (buttons; the owner performs them).

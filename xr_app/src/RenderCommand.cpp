@@ -1,6 +1,7 @@
 // thinvol render: a headless render to PNG (thin view, or --context for the
 // classical view; --stereo for a left/right pair).
 #include <chrono>
+#include <limits>
 #include <cstdio>
 #include <optional>
 #include <vector>
@@ -8,9 +9,11 @@
 #include "Commands.hpp"
 #include "Progress.hpp"
 #include "SceneInputs.hpp"
+#include "Streaming.hpp"
 #include "ViewOptions.hpp"
 #include "renderer/Renderer.hpp"
 #include "scene/CpuRenderer.hpp"
+#include "scene/VolumeIO.hpp"
 
 namespace thinvol::app {
 
@@ -19,6 +22,7 @@ namespace {
 struct RenderOptions {
   SceneInputOptions inputs;
   ViewOptions view;
+  StreamingOptions streaming;
   std::string out;
   bool cpu = false;
   int device = -1;
@@ -34,6 +38,8 @@ struct Backend {
   bool cpu = false;       // --cpu: the double-precision reference
   int device = -1;        // --device N; -1: the best available
   bool multiview = true;  // --no-multiview: a stereo pair as one render pass per eye
+  StreamingOptions streaming;
+  std::uint64_t maxMemory = 0;  // the CPU's budget for a streamed volume's box
 };
 
 using Images = std::vector<ImageRGBA>;
@@ -43,6 +49,47 @@ using Images = std::vector<ImageRGBA>;
 std::vector<Camera> viewCameras(const Camera& camera, std::optional<double> ipd) {
   if (!ipd) return {camera};
   return {camera.shifted(-0.5 * *ipd), camera.shifted(0.5 * *ipd)};
+}
+
+// A streamed volume: reads and uploads the view's bricks, until all are
+// resident or --max-wait passed (then warns what share is drawn coarser).
+Result<void> waitForBricks(gpu::VolumeStreamer& streamer, double maxWait, bool quiet) {
+  Progress progress("stream", quiet);
+  auto done = streamer.waitComplete(
+      maxWait, [&](const gpu::StreamProgress& p) { progress.update(p.residentFraction()); });
+  if (!done) return done.error();
+  progress.finish();
+  const gpu::StreamProgress p = streamer.progress();
+  if (!quiet)
+    std::fprintf(stderr, "streamed %s of chunks: %llu of %llu bricks resident%s\n",
+                 byteText(p.bytesRead).c_str(), (unsigned long long)p.resident,
+                 (unsigned long long)p.wanted,
+                 *done ? "" : " (--max-wait passed: the rest is drawn from coarser levels)");
+  return {};
+}
+
+// The CPU reference on a streamed volume: the box of level 0 around the
+// view's bricks, read into memory (within --max-memory), placed where it
+// lies; samples never reach outside it (Residency's sets are conservative).
+Result<Volume> streamedRegionVolume(const LoadedScene& scene, const Shell& shell,
+                                    const ResolvedView& view, std::uint64_t maxBytes) {
+  VolumeSource& src = *scene.source;
+  gpu::StreamerOptions so;
+  auto plan = gpu::VolumeStreamer::planRegion(src, streamRegion(shell, view.params, view.context),
+                                              so, ~VkDeviceSize(0));
+  if (!plan) return plan.error();
+  const BrickSet& set = plan->drawn;
+  const SourceLevel& l0 = src.level(0);
+  if (view.context && !view.params.crop)
+    return src.readBoxVolume(0, glm::ivec3(0), l0.dims, maxBytes);
+  if (set.empty()) return src.readBoxVolume(0, glm::ivec3(0), glm::min(l0.dims, glm::ivec3(2)), maxBytes);
+  glm::ivec3 lo(std::numeric_limits<int>::max()), hi(0);
+  for (std::uint64_t k : set.keys()) {
+    const glm::ivec3 b = set.brick(k);
+    lo = glm::min(lo, set.voxelLo(b));
+    hi = glm::max(hi, set.voxelHi(b));
+  }
+  return src.readBoxVolume(0, lo, hi, maxBytes);
 }
 
 // The thin view (or with --context the classical view) on the GPU, every
@@ -64,8 +111,20 @@ Result<std::optional<Images>> renderGpu(const LoadedScene& scene, const Shell& s
     return std::optional<Images>();
   };
   if (!renderer) return fallBack(renderer.error());
-  if (auto r = (*renderer)->setVolume(scene.volume); !r) return fallBack(r.error());
+  std::unique_ptr<gpu::VolumeStreamer> streamer;
+  if (scene.source) {
+    auto so = streamerOptions(backend.streaming, scene);
+    if (!so) return so.error();
+    auto s = gpu::VolumeStreamer::create(**renderer, *scene.source,
+                                         streamRegion(shell, view.params, view.context), *so);
+    if (!s) return fallBack(s.error());
+    streamer = std::move(*s);
+    if (!g.quiet) printStreamPlan(streamer->plan(), *scene.source, so->brickSize);
+  } else if (auto r = (*renderer)->setVolume(scene.volume); !r) {
+    return fallBack(r.error());
+  }
   if (auto r = (*renderer)->setShell(shell); !r) return fallBack(r.error());
+  if (streamer) TV_TRY(waitForBricks(*streamer, backend.streaming.maxWait, g.quiet));
   gpu::FrameStats stats;
   const gpu::Frame frame{view.context ? gpu::FrameKind::Classical : gpu::FrameKind::Thin, cameras,
                          view.params, backend.multiview};
@@ -120,6 +179,11 @@ Result<int> renderToFile(LoadedScene& scene, const ResolvedView& view, const std
   if (onGpu) {
     images = std::move(*gpuImages);
   } else {
+    if (scene.source) {  // the CPU reads the view's box of the stream
+      auto region = streamedRegionVolume(scene, shell, view, backend.maxMemory);
+      if (!region) return region.error();
+      scene.volume = std::move(*region);
+    }
     for (const Camera& c : cameras)
       images.push_back(view.context
                            ? renderClassicalCpu(scene.volume, &shell, c, view.params, ro, &stats)
@@ -158,6 +222,7 @@ CommandRun addRenderCommand(CLI::App& app, const GlobalOptions& g) {
   CLI::App* cmd = app.add_subcommand("render", "Render headless to a PNG file");
   addSceneInputOptions(*cmd, o->inputs);
   addViewOptions(*cmd, o->view);
+  addStreamingOptions(*cmd, o->streaming, true);
   cmd->add_option("-o,--out", o->out, "Output PNG file")->required();
   cmd->add_flag("--cpu", o->cpu,
                 "Use the double-precision CPU reference renderer instead of the GPU (Vulkan)");
@@ -185,14 +250,19 @@ CommandRun addRenderCommand(CLI::App& app, const GlobalOptions& g) {
     if (!o->stereo && o->noMultiview)
       return badInput("--no-multiview", "changes how --stereo renders; add --stereo");
     o->inputs.quiet = g.quiet;
+    o->inputs.streaming = o->streaming.mode;
+    if (o->streaming.maxWait >= 0 && o->cpu)
+      return badInput("--max-wait", "applies to the GPU's streaming; the CPU reads the view's box");
     auto scene = loadScene(o->inputs);
     if (!scene.ok()) return scene.error();
     for (const auto& w : scene->warnings)
       if (!g.quiet) std::fprintf(stderr, "warning: %s\n", w.c_str());
     auto view = resolveView(o->view, *scene);
     if (!view.ok()) return view.error();
+    std::uint64_t maxMemory = defaultMemoryBudget();
+    if (!o->inputs.maxMemory.empty()) maxMemory = parseByteSize(o->inputs.maxMemory).value_or(0);
     return renderToFile(*scene, *view, o->out, o->threads, o->timing, o->opaque, g,
-                        Backend{o->cpu, o->device, !o->noMultiview},
+                        Backend{o->cpu, o->device, !o->noMultiview, o->streaming, maxMemory},
                         o->stereo ? std::optional<double>(o->ipd) : std::nullopt);
   };
 }

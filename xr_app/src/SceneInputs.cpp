@@ -1,6 +1,8 @@
 #include "SceneInputs.hpp"
 
+#include <algorithm>
 #include <cstdio>
+#include <limits>
 
 #include "Progress.hpp"
 #include "scene/Flatten.hpp"
@@ -117,6 +119,29 @@ Volume geometryOnly(const VolumeSource& source) {
   return v;
 }
 
+// A streamed source's value range for the view's defaults: its coarsest
+// level read whole when that is small, else the voxel type's range.
+Result<std::pair<double, double>> coarsestRange(VolumeSource& source) {
+  constexpr std::uint64_t kSmall = std::uint64_t(64) << 20;
+  const int top = source.levelCount() - 1;
+  if (source.level(top).voxelCount() * bytesPerVoxel(source.type()) <= kSmall) {
+    auto v = source.readLevel(top, kSmall);
+    if (!v) return v.error();
+    return v->valueRange();
+  }
+  switch (source.type()) {
+    case VoxelType::U8:
+      return std::pair{0.0, 255.0};
+    case VoxelType::U16:
+      return std::pair{0.0, 65535.0};
+    case VoxelType::I16:
+      return std::pair{-32768.0, 32767.0};
+    case VoxelType::F32:
+      break;
+  }
+  return std::pair{0.0, 1.0};
+}
+
 Result<LoadedScene> loadSceneData(const SceneInputOptions& o) {
   LoadedScene s;
   if (!o.demo.empty()) {
@@ -138,17 +163,31 @@ Result<LoadedScene> loadSceneData(const SceneInputOptions& o) {
   if (!o.volume.empty()) {
     auto vo = volumeOptions(o);
     if (!vo.ok()) return vo.error();
-    if (o.lazyVolume && !vo->raw && isChunkedSourcePath(o.volume)) {
+    const std::uint64_t budget = vo->maxMemoryBytes ? vo->maxMemoryBytes : defaultMemoryBudget();
+    const bool chunked = !vo->raw && isChunkedSourcePath(o.volume);
+    if (o.lazyVolume && chunked) {
       auto source = openVolumeSource(o.volume);
       if (!source.ok()) return source.error();
       // Zarr stores stay lazy; a TIFF stack or raw file that fits is read
       // whole as before (check then reports its value range).
       const SourceLevel& l0 = (*source)->level(0);
-      const std::uint64_t budget = vo->maxMemoryBytes ? vo->maxMemoryBytes : defaultMemoryBudget();
       if ((*source)->format().find("zarr") != std::string::npos ||
           l0.voxelCount() * bytesPerVoxel((*source)->type()) > budget) {
         s.source = std::move(source).value();
         s.volume = geometryOnly(*s.source);
+      }
+    } else if (!o.streaming.empty() && o.streaming != "off" && !vo->raw &&
+               (chunked || o.streaming == "on")) {
+      SourceOptions so;
+      so.maxMemoryBytes = budget;
+      auto source = openVolumeSource(o.volume, so);
+      if (!source.ok()) return source.error();
+      if (shouldStream(**source, o.streaming, budget)) {
+        s.source = std::move(source).value();
+        s.volume = geometryOnly(*s.source);
+        auto range = coarsestRange(*s.source);
+        if (!range) return range.error();
+        s.sourceRange = *range;
       }
     }
     if (!s.source) {
@@ -185,6 +224,35 @@ Result<LoadedScene> loadScene(const SceneInputOptions& o) {
   if (!s.ok()) return s.error();
   if (!o.saveFlat.empty()) TV_TRY(writeMesh(o.saveFlat, s->mesh.flat, s->mesh.faces));
   return s;
+}
+
+bool shouldStream(const VolumeSource& source, const std::string& mode,
+                  std::uint64_t memoryBudget) {
+  if (mode == "on") return true;
+  if (mode != "auto") return false;
+  const std::uint64_t bytes = source.level(0).voxelCount() * bytesPerVoxel(source.type());
+  const bool remote = source.name().rfind("http://", 0) == 0 || source.name().rfind("https://", 0) == 0;
+  return remote || bytes > kWholeVolumeBytes || bytes > memoryBudget;
+}
+
+std::pair<double, double> sceneValueRange(const LoadedScene& s) {
+  return s.source ? s.sourceRange : s.volume.valueRange();
+}
+
+glm::ivec3 sceneDims(const LoadedScene& s) {
+  return s.source ? s.source->level(0).dims : s.volume.dims();
+}
+
+void sceneVoxelBox(const LoadedScene& s, glm::dvec3& lo, glm::dvec3& hi) {
+  lo = glm::dvec3(std::numeric_limits<double>::infinity());
+  hi = -lo;
+  const glm::ivec3 d = sceneDims(s) - 1;
+  for (int k = 0; k < 8; ++k) {
+    const glm::dvec3 p = s.volume.indexToPhysical(
+        glm::dvec3((k & 1) ? d.x : 0, (k & 2) ? d.y : 0, (k & 4) ? d.z : 0));
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
 }
 
 }  // namespace thinvol::app

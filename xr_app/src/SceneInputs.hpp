@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -42,13 +43,21 @@ struct SceneInputOptions {
   // sets this: a store, TIFF stack or mapped raw file is then opened lazily
   // (LoadedScene::source) and scene.volume holds only its level-0 geometry.
   bool lazyVolume = false;
+  // Commands that can stream a volume through the GPU brick pool (render,
+  // desktop, xr) set this to --streaming's auto|on|off; empty: read whole.
+  // A streamed volume is opened as LoadedScene::source, scene.volume holds
+  // its level-0 geometry only.
+  std::string streaming;
 };
 
 void addSceneInputOptions(CLI::App& cmd, SceneInputOptions& o);
 
 struct LoadedScene {
   Volume volume;
-  std::unique_ptr<VolumeSource> source;  // lazyVolume and a chunked --volume
+  std::unique_ptr<VolumeSource> source;  // lazyVolume or streaming, and a chunked --volume
+  // A streamed source's value range: its coarsest level's (read whole when
+  // small), else the voxel type's.
+  std::pair<double, double> sourceRange{0.0, 1.0};
   MeshPair mesh;
   std::optional<PhantomMeta> meta;  // demo data only
   std::string volumeName, curvedName, flatName;
@@ -58,5 +67,19 @@ struct LoadedScene {
 // Loads the demo or the files; one Error on anything wrong. Without a volume
 // (needVolume false and no --volume), scene.volume stays empty.
 Result<LoadedScene> loadScene(const SceneInputOptions& o);
+
+// Whether openVolumeSource's source is streamed rather than read whole:
+// mode "on"; "auto" for a remote store or a level 0 above
+// kWholeVolumeBytes or the memory budget; never with "off".
+bool shouldStream(const VolumeSource& source, const std::string& mode,
+                  std::uint64_t memoryBudget);
+constexpr std::uint64_t kWholeVolumeBytes = std::uint64_t(1) << 30;
+
+// The scene's value range and dimensions, streamed or in core (a streamed
+// scene's volume has level 0's placement and spacing, not its dims).
+std::pair<double, double> sceneValueRange(const LoadedScene& s);
+glm::ivec3 sceneDims(const LoadedScene& s);
+// The physical bounds of the corners of the voxel-centre box.
+void sceneVoxelBox(const LoadedScene& s, glm::dvec3& lo, glm::dvec3& hi);
 
 }  // namespace thinvol::app

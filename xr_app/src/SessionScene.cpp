@@ -54,6 +54,8 @@ Result<OpenedSession> openSession(const std::filesystem::path& dir,
   o.maxMemory = runtime.maxMemory;
   o.saveFlat = runtime.saveFlat;
   o.quiet = runtime.quiet;
+  o.streaming = runtime.streaming;
+  o.level = runtime.level;
   auto scene = loadScene(o);
   if (!scene.ok()) return scene.error();
   auto shell = interaction::restoreShell(*data, std::move(scene->mesh), dir.string());

@@ -134,7 +134,7 @@ Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene)
     preset = it->second;
   }
   const PhantomMeta* meta = scene.meta ? &*scene.meta : nullptr;
-  auto [vmin, vmax] = scene.volume.valueRange();
+  auto [vmin, vmax] = sceneValueRange(scene);
   double minSpacing = scene.volume.minSpacing();
   p.mode = !o.mode.empty() ? *parseRenderMode(o.mode) : (meta ? meta->mode : RenderMode::Dvr);
   p.tfMin = o.tfMin.value_or(preset ? preset->tfMin
@@ -214,7 +214,7 @@ Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene)
   } else {
     // Classical view: the volume box from an oblique direction, z up.
     glm::dvec3 a = scene.volume.indexToPhysical(glm::dvec3(0.0));
-    glm::dvec3 b = scene.volume.indexToPhysical(glm::dvec3(scene.volume.dims() - glm::ivec3(1)));
+    glm::dvec3 b = scene.volume.indexToPhysical(glm::dvec3(sceneDims(scene) - glm::ivec3(1)));
     glm::dvec3 centre = 0.5 * (a + b);
     double radius = 0.5 * glm::length(b - a);
     double dist = radius / std::sin(0.5 * glm::radians(o.fov)) * 1.05;

@@ -3,6 +3,7 @@
 // runtime, places the panel, runs the frame loop, and saves the session on
 // every way out. Never reads standard input.
 #include <algorithm>
+#include <chrono>
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include "SessionRenderOptions.hpp"
 #include "SessionScene.hpp"
 #include "StopSignals.hpp"
+#include "Streaming.hpp"
 #include "ViewOptions.hpp"
 #include "XrBindings.hpp"
 #include "XrCheck.hpp"
@@ -32,6 +34,7 @@ namespace {
 struct XrOptions {
   SceneInputOptions inputs;
   ViewOptions view;
+  StreamingOptions streaming;
   std::string session, capture, eyeSize, mirrorScreenshot;
   bool mirror = false, noMiniature = false;
   std::optional<std::string> bindings;
@@ -76,6 +79,7 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
                   "options; saved on every exit and autosaved while painting")
       ->group("Data");
   addViewOptions(*cmd, o->view);
+  addStreamingOptions(*cmd, o->streaming, false);
   // The headset is the camera, and the classical view is the miniature
   // beside the panel (always with M_curv): those options of `render` do not
   // apply.
@@ -112,6 +116,7 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
 
   return [o, cmd, &g]() -> Result<int> {
     o->inputs.quiet = g.quiet;
+    o->inputs.streaming = o->streaming.mode;
     int eyeW = 0, eyeH = 0;
     if (!o->eyeSize.empty() && !parseEyeSize(o->eyeSize, eyeW, eyeH))
       return badInput("--eye-size", "expected WxH (1..8192), got '" + o->eyeSize + "'");
@@ -186,7 +191,23 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     auto renderer = gpu::Renderer::create(ro);
     if (!renderer) return renderer.error();
     if (mirror) mirror->start((*renderer)->device(), !o->mirrorScreenshot.empty());
-    TV_TRY((*renderer)->setVolume(scene.volume));
+    // A streamed volume: pumped every frame (never waited on); its region
+    // follows the shell after edits, at most every two seconds.
+    std::unique_ptr<gpu::VolumeStreamer> streamer;
+    if (scene.source) {
+      auto so = streamerOptions(o->streaming, scene);
+      if (!so) return so.error();
+      so->uploadBytesPerPump = kInteractiveUploadBytes;
+      auto s = gpu::VolumeStreamer::create(**renderer, *scene.source,
+                                           interactiveRegion(*shell, view->params), *so);
+      if (!s) return s.error();
+      streamer = std::move(*s);
+      if (!g.quiet) printStreamPlan(streamer->plan(), *scene.source, so->brickSize);
+    } else {
+      TV_TRY((*renderer)->setVolume(scene.volume));
+    }
+    std::atomic<bool> regionDirty{false};
+    auto lastRegion = std::chrono::steady_clock::now();
     TV_TRY((*renderer)->setShell(*shell));
     XrProgram& xrp = **program;
     xrp.createSession(**renderer);
@@ -233,12 +254,17 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
 
     XrFrameLoop loop(xrp, **renderer, *swapchains, *input, *inter, *shell, view->params, shellMutex,
                      [&] {
+                       regionDirty = true;
                        if (autosave) autosave->markDirty();
                      });
     // The world-in-miniature beside the panel, in the eyes' frames (the
     // classical view of the volume on a pedestal, with M_curv and the
     // session's crop box); the floor grid and the laser as quad layers.
-    loop.setMiniatureVolume(scene.volume);
+    {
+      glm::dvec3 boxLo, boxHi;
+      sceneVoxelBox(scene, boxLo, boxHi);
+      loop.setMiniatureBox(boxLo, boxHi);
+    }
     loop.setMiniatureCrop(view->params.crop);
     loop.setMiniatureVisible(!o->noMiniature);
     auto quadUpload = std::make_unique<XrEyeUpload>((*renderer)->device());
@@ -269,15 +295,29 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
         autosave->markDirty();
         return autosave->flush();
       };
-    auto tabletControl = std::make_unique<XrTabletControl>(std::move(targets), scene.volume);
+    auto tabletControl = std::make_unique<XrTabletControl>(
+        std::move(targets), sceneValueRange(scene), scene.volume.minSpacing());
     XrTime lastTabletTime = 0;
     Result<void> tabletError;
     loop.setInputFilter([&](XrInputState& in) { tablet->takePointer(in); });
     if (mirror)
       loop.setMirror(
           [&](VkImage image, VkFormat format, int w, int h) { mirror->show(image, format, w, h); });
+    Result<void> streamError;
     loop.addExtraLayers([&](XrTime time, const XrInputState& in,
                             std::vector<XrCompositionLayerBaseHeader*>& layers) {
+      if (streamer && streamError) {
+        const auto now = std::chrono::steady_clock::now();
+        if (regionDirty && now - lastRegion > std::chrono::seconds(2)) {
+          regionDirty = false;
+          lastRegion = now;
+          std::lock_guard<std::mutex> lock(shellMutex);
+          if (auto r = streamer->setRegion(interactiveRegion(*shell, view->params)); !r)
+            tabletControl->setStreaming(r.error().message());
+        }
+        if (auto r = streamer->pump(); !r) streamError = r.error();
+        tabletControl->setStreaming(streamStatus(streamer->progress()));
+      }
       room->append(layers);
       room->appendLaser(*quadUpload, in.rightAim, inter->T_local_flat(), loop.headPosition(),
                         layers);
@@ -349,10 +389,17 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
 
     if (!saved) return saved.error();
     if (!tabletError) return tabletError.error();
+    if (!streamError) return streamError.error();
     if (!stats) return stats.error();
     if (lost && !g.quiet)
       std::fprintf(stderr, "xr: the runtime ended the session (loss pending)%s\n",
                    o->session.empty() ? "" : "; session saved");
+    if (streamer && !g.quiet) {
+      const gpu::StreamProgress p = streamer->progress();
+      std::fprintf(stderr, "xr: streamed %s of chunks, %llu of %llu bricks resident\n",
+                   byteText(p.bytesRead).c_str(), (unsigned long long)p.resident,
+                   (unsigned long long)p.wanted);
+    }
     if (!g.quiet) {
       std::fprintf(stderr,
                    "xr: %d frames (%d rendered), eye %dx%d (recommended %dx%d), median frame "

@@ -75,16 +75,7 @@ XrFrameLoop::XrFrameLoop(XrProgram& program, gpu::Renderer& renderer, XrSwapchai
       onEdit_(std::move(onEdit)),
       upload_(renderer.device()) {}
 
-void XrFrameLoop::setMiniatureVolume(const Volume& volume) {
-  // The bounds of the voxel-centre box's corners (physical).
-  glm::dvec3 lo(1e300), hi(-1e300);
-  const glm::ivec3 d = volume.dims() - 1;
-  for (int k = 0; k < 8; ++k) {
-    const glm::dvec3 p =
-        volume.indexToPhysical(glm::dvec3((k & 1) ? d.x : 0, (k & 2) ? d.y : 0, (k & 4) ? d.z : 0));
-    lo = glm::min(lo, p);
-    hi = glm::max(hi, p);
-  }
+void XrFrameLoop::setMiniatureBox(const glm::dvec3& lo, const glm::dvec3& hi) {
   miniatureBoxLo_ = lo;
   miniatureBoxHi_ = hi;
   miniaturePlace_.reset();

@@ -73,7 +73,8 @@ class XrFrameLoop {
   // The world-in-miniature: the volume whose box it shows (call once; none:
   // no miniature), whether it is shown (the tablet's "context view") and
   // the crop box of its classical view (the session's; XR ROI selection).
-  void setMiniatureVolume(const Volume& volume);
+  // The volume's box of voxel centres (physical, axis-aligned bounds).
+  void setMiniatureBox(const glm::dvec3& lo, const glm::dvec3& hi);
   void setMiniatureVisible(bool on) { miniatureVisible_ = on; }
   bool miniatureVisible() const { return miniatureVisible_; }
   void setMiniatureCrop(std::optional<Box> crop) { miniatureCrop_ = std::move(crop); }

@@ -15,10 +15,11 @@ std::string toolName(const interaction::ToolSettings& t) {
 
 }  // namespace
 
-XrTabletControl::XrTabletControl(XrTabletTargets targets, const Volume& volume)
+XrTabletControl::XrTabletControl(XrTabletTargets targets, std::pair<double, double> valueRange,
+                                 double minSpacing)
     : t_(std::move(targets)) {
   const RenderParams& p = t_.loop.params();
-  const auto [vmin, vmax] = volume.valueRange();
+  const auto [vmin, vmax] = valueRange;
   PanelState& s = state_;
   s.mode = int(p.mode);
   s.tfMin = float(p.tfMin);
@@ -30,7 +31,7 @@ XrTabletControl::XrTabletControl(XrTabletTargets targets, const Volume& volume)
   s.front = float(t_.settings.front);
   s.back = float(t_.settings.back);
   s.lengthMax = float(
-      std::max({10.0 * volume.minSpacing(), 2.0 * t_.settings.front, 2.0 * t_.settings.back}));
+      std::max({10.0 * minSpacing, 2.0 * t_.settings.front, 2.0 * t_.settings.back}));
   s.context = t_.loop.miniatureVisible();  // the miniature is shown (--no-miniature: hidden)
   s.brushSizeUnit = "deg";
   s.brushSizeMin = 0.5f;

@@ -46,7 +46,11 @@ struct XrTabletTargets {
 
 class XrTabletControl {
  public:
-  XrTabletControl(XrTabletTargets targets, const Volume& volume);
+  // valueRange: the volume's (the sliders' range); minSpacing in mm.
+  XrTabletControl(XrTabletTargets targets, std::pair<double, double> valueRange,
+                  double minSpacing);
+  // A streamed volume's status line (resident share, MB/s, pending).
+  void setStreaming(std::string line) { state_.streaming = std::move(line); }
   // Draws the panel into the tablet and carries out what changed.
   Result<void> frame(XrTablet& tablet, double frameMs, double dt);
   const PanelState& state() const { return state_; }

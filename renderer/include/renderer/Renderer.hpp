@@ -181,6 +181,9 @@ class Renderer {
   Result<BrickUploadResult> uploadBricks(std::span<const BrickUpload> bricks);
   // Marks resident bricks as used (LRU), e.g. those in the current views.
   void touchBricks(std::span<const BrickId> ids);
+  // The pool size a paged volume gets at most: RendererOptions::gpuMemory,
+  // or half the device-local budget.
+  VkDeviceSize pagedMemoryLimit() const;
   // The paged volume (null unless setPagedVolume).
   const PagedVolume* pagedVolume() const { return paged_ ? &*paged_ : nullptr; }
   // Uploads the shell (after setVolume: curved positions are stored relative

@@ -9,11 +9,13 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <span>
 #include <vector>
 
 #include <glm/glm.hpp>
 
+#include "scene/ChunkCache.hpp"
 #include "scene/Residency.hpp"
 #include "scene/Result.hpp"
 #include "scene/VolumeSource.hpp"
@@ -52,6 +54,14 @@ class BrickBuilder {
   // test and the range.
   static BuiltBrick fromBox(VoxelType type, glm::ivec3 dims, int brickSize, glm::ivec3 brick,
                             glm::ivec3 lo, glm::ivec3 size, std::span<const std::byte> voxels);
+
+  // The chunks of a level whose voxels brick b's slot reads (brick size B).
+  static std::vector<ChunkKey> chunksOf(const SourceLevel& level, int levelIndex, int brickSize,
+                                        glm::ivec3 brick);
+  // Brick b of a level from the chunks resident in cache (no I/O: nullopt
+  // when one of chunksOf is not resident), equal to build()'s.
+  static std::optional<BuiltBrick> fromCache(ChunkCache& cache, int level, int brickSize,
+                                             glm::ivec3 brick);
 
  private:
   VolumeSource& source_;

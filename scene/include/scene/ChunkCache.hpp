@@ -64,6 +64,7 @@ struct ChunkCacheStats {
   std::uint64_t residentBytes = 0, residentChunks = 0;
   std::uint64_t hits = 0, misses = 0;  // get()/find() lookups
   std::uint64_t chunksRead = 0;        // readChunks results taken in
+  std::uint64_t bytesRead = 0;         // their decoded bytes (chunks with data)
   std::uint64_t evictions = 0;
   std::uint64_t pending = 0;    // requested, not yet read
   std::uint64_t cancelled = 0;  // requests dropped before reading
@@ -100,6 +101,9 @@ class ChunkCache {
   // Blocks until nothing is pending (tests, batch renders with a deadline:
   // returns false when the timeout passed first).
   bool waitIdle(double timeoutSeconds);
+  // Blocks until takeArrived() has something, a loader failed or nothing is
+  // pending, at most timeoutSeconds; true unless the timeout passed first.
+  bool waitArrived(double timeoutSeconds);
 
   ChunkCacheStats stats();
 

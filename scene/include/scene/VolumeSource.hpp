@@ -86,6 +86,9 @@ class VolumeSource {
   // A whole level as an in-core Volume with its statistics, refused when it
   // needs more than maxBytes.
   Result<Volume> readLevel(int level, std::uint64_t maxBytes);
+  // Voxels [lo, hi) of a level as an in-core Volume placed where they lie
+  // (its origin at voxel lo), refused above maxBytes.
+  Result<Volume> readBoxVolume(int level, glm::ivec3 lo, glm::ivec3 hi, std::uint64_t maxBytes);
 
  protected:
   std::string name_;
