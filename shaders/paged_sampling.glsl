@@ -22,7 +22,7 @@ struct PagedLevel {
   vec4 fromLevel0[3];  // columns: level-0 index -> this level's index
   vec4 offset;         // xyz: its translation
   ivec4 dims;          // xyz: voxels; w: the level's first entry
-  ivec4 grid;          // xyz: bricks
+  ivec4 grid;          // xyz: bricks; w: 1 when a brick of the level is mapped
 };
 
 layout(set = 0, binding = 10, std430) readonly buffer PageTable {
@@ -65,6 +65,8 @@ ivec3 pagedBrickOf(int l, vec3 x) {
 PageRef resolvePage(vec3 idx0) {
   PageRef r;
   for (int l = 0; l < pageInfo.x; ++l) {
+    // A level with nothing mapped is passed by (the coarsest never is).
+    if (pageLevels[l].grid.w == 0 && l + 1 < pageInfo.x) continue;
     r.level = l;
     r.idx = clamp(levelIndex(l, idx0), vec3(0.0), vec3(pageLevels[l].dims.xyz - 1));
     r.brick = pagedBrickOf(l, r.idx);

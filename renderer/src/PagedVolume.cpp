@@ -1,6 +1,7 @@
 #include "renderer/PagedVolume.hpp"
 
 #include <algorithm>
+#include <cstddef>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -168,7 +169,28 @@ Result<PagedVolume> PagedVolume::create(const Device& device, MemoryAllocator& a
   pv.inLru_.assign(slots, false);
   for (std::uint32_t i = slots; i > 0; --i) pv.freeSlots_.push_back(i - 1);
   pv.stats_.slotCount = slots;
+  pv.levelResident_.assign(std::size_t(nl), 0);
+  pv.levelFlag_.assign(std::size_t(nl), 0);
   return pv;
+}
+
+std::size_t PagedVolume::levelOfEntry(std::uint64_t e) const {
+  return std::size_t(std::upper_bound(firstEntry_.begin(), firstEntry_.end(), e) -
+                     firstEntry_.begin()) -
+         1;
+}
+
+Result<void> PagedVolume::writeLevelFlags(const Device& device, MemoryAllocator& allocator) {
+  // The shader skips levels with nothing resident (no page-table read there).
+  for (std::size_t l = 0; l < levelResident_.size(); ++l) {
+    const std::int32_t any = levelResident_[l] > 0 ? 1 : 0;
+    if (any == levelFlag_[l]) continue;
+    levelFlag_[l] = any;
+    const VkDeviceSize at = offsetof(PageTableHeader, levels) + l * sizeof(PagedLevelGpu) +
+                            offsetof(PagedLevelGpu, grid) + 3 * sizeof(std::int32_t);
+    TV_TRY(pageTable_.write(device, allocator, at, &any, sizeof(any)));
+  }
+  return {};
 }
 
 std::uint64_t PagedVolume::entryIndex(const BrickId& id) const {
@@ -215,6 +237,7 @@ Result<BrickUploadResult> PagedVolume::upload(const Device& device, MemoryAlloca
     const std::uint64_t e = entryIndex(id);
     const std::uint32_t old = entries_[e];
     const bool hasSlot = old != kAbsent && old != kConstant;
+    if (old == kAbsent) ++levelResident_[std::size_t(id.level)];
     if (b.uniform) {
       if (hasSlot) releaseSlot(old);
       if (old == kAbsent) ++stats_.residentBricks;
@@ -235,6 +258,7 @@ Result<BrickUploadResult> PagedVolume::upload(const Device& device, MemoryAlloca
         slot = lru_.back();
         const std::uint64_t victim = slotEntry_[slot];
         entries_[victim] = kAbsent;
+        --levelResident_[levelOfEntry(victim)];
         dirty.push_back(victim);
         --stats_.residentBricks;
         ++stats_.evictions;
@@ -260,6 +284,7 @@ Result<BrickUploadResult> PagedVolume::upload(const Device& device, MemoryAlloca
     ++r.accepted;
   }
   if (dirty.empty()) return r;
+  TV_TRY(writeLevelFlags(device, allocator));
 
   // One staging buffer: the voxels, then the changed entries and ranges in
   // runs of consecutive indices.

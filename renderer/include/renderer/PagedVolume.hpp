@@ -142,7 +142,13 @@ class PagedVolume {
   std::uint64_t stamp_ = 0;
   PagedVolumeStats stats_;
 
+  // Mapped entries per level, and the flag the shader sees (grid.w).
+  std::vector<std::uint64_t> levelResident_;
+  std::vector<std::int32_t> levelFlag_;
+
   std::uint64_t entryIndex(const BrickId& id) const;
+  std::size_t levelOfEntry(std::uint64_t entry) const;
+  Result<void> writeLevelFlags(const Device& device, MemoryAllocator& allocator);
   void releaseSlot(std::uint32_t slot);
 };
 
