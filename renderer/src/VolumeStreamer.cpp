@@ -1,6 +1,9 @@
 #include "renderer/VolumeStreamer.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "renderer/Renderer.hpp"
@@ -22,6 +25,10 @@ BrickSet regionSet(const VolumeSource& source, const StreamRegion& region, int l
   if (region.shell) set = shellBricks(*region.shell, region.params, l, b);
   if (region.box) set = set.united(boxBricks(*region.box, region.params, l, b));
   return set;
+}
+
+bool finite(const glm::dvec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 
 VkDeviceSize slotBytes(const VolumeSource& source, int b) {
@@ -95,6 +102,7 @@ Result<std::unique_ptr<VolumeStreamer>> VolumeStreamer::create(Renderer& rendere
   s->cache_ = std::make_unique<ChunkCache>(
       source, options.cacheBytes > 0 ? options.cacheBytes : defaultCacheBudget(),
       std::max(1, options.loaderThreads));
+  s->region_ = region;
   s->want(*plan);
   s->plan_ = std::move(*plan);
   return s;
@@ -104,8 +112,84 @@ void VolumeStreamer::want(const RegionPlan& plan) {
   wanted_.clear();
   const int d = plan.drawnLevel;
   for (std::uint64_t k : plan.coarse.keys())
-    wanted_.push_back({plan.coarsestLevel - d, plan.coarse.brick(k)});
-  for (std::uint64_t k : plan.drawn.keys()) wanted_.push_back({0, plan.drawn.brick(k)});
+    wanted_.push_back({{plan.coarsestLevel - d, plan.coarse.brick(k)}, 0});
+  for (std::uint64_t k : plan.drawn.keys()) wanted_.push_back({{0, plan.drawn.brick(k)}, 1});
+  lastRequest_.clear();
+}
+
+void VolumeStreamer::setViews(std::span<const Camera> views, bool classical) {
+  if (!region_.shell || views.empty()) return;
+  const Shell& shell = *region_.shell;
+  const auto& P = classical ? shell.mesh.curved : shell.mesh.flat;
+  const SourceLevel& l = source_.level(plan_.drawnLevel);
+  const glm::dmat3 toIndex = glm::inverse(l.direction * glm::dmat3(glm::dvec3(l.spacing.x, 0, 0),
+                                                                   glm::dvec3(0, l.spacing.y, 0),
+                                                                   glm::dvec3(0, 0, l.spacing.z)));
+  const double reach = shellReach(shell, region_.params);
+  const int b = options_.brickSize;
+  const BrickSet& drawn = plan_.drawn;
+  std::unordered_map<std::uint64_t, int> tierOf;
+  for (const Face& f : shell.mesh.faces) {
+    // 0: in a view, 1: in a view widened to twice its size, 2: neither.
+    int tier = 2;
+    for (const Camera& c : views) {
+      glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-lo);
+      bool behind = false;
+      for (int k = 0; k < 3; ++k) {
+        const glm::dvec2 q = c.project(P[f[k]]);
+        behind = behind || !std::isfinite(q.x) || !std::isfinite(q.y);
+        lo = glm::min(lo, q);
+        hi = glm::max(hi, q);
+      }
+      const glm::dvec2 size(c.width, c.height);
+      if (behind) {
+        tier = std::min(tier, 1);
+      } else if (glm::all(glm::lessThanEqual(lo, size)) && glm::all(glm::greaterThanEqual(hi, glm::dvec2(0.0)))) {
+        tier = 0;
+      } else if (glm::all(glm::lessThanEqual(lo, 1.5 * size)) &&
+                 glm::all(glm::greaterThanEqual(hi, -0.5 * size))) {
+        tier = std::min(tier, 1);
+      }
+    }
+    if (tier == 2) continue;
+    // The bricks around the face's M_curv box, widened by the reach.
+    glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-lo);
+    for (int k = 0; k < 3; ++k) {
+      const glm::dvec3& x = shell.mesh.curved[f[k]];
+      for (int c = 0; c < 8; ++c) {
+        const glm::dvec3 corner = x + reach * glm::dvec3((c & 1) ? 1 : -1, (c & 2) ? 1 : -1,
+                                                         (c & 4) ? 1 : -1);
+        const glm::dvec3 i = toIndex * (corner - l.origin);
+        lo = glm::min(lo, i);
+        hi = glm::max(hi, i);
+      }
+    }
+    if (!finite(lo) || !finite(hi)) continue;
+    const glm::ivec3 b0 = glm::clamp(glm::ivec3(glm::floor((lo - 1.0) / double(b))), glm::ivec3(0),
+                                     drawn.grid() - 1);
+    const glm::ivec3 b1 = glm::clamp(glm::ivec3(glm::floor((hi + 1.0) / double(b))), glm::ivec3(0),
+                                     drawn.grid() - 1);
+    const glm::dvec3 span3(b1 - b0 + 1);
+    if (span3.x * span3.y * span3.z > 4096.0) continue;  // a huge face: no priority
+    for (int z = b0.z; z <= b1.z; ++z)
+      for (int y = b0.y; y <= b1.y; ++y)
+        for (int x = b0.x; x <= b1.x; ++x) {
+          auto [it, added] = tierOf.emplace(drawn.key({x, y, z}), tier);
+          if (!added) it->second = std::min(it->second, tier);
+        }
+  }
+  const int coarsest = plan_.coarsestLevel - plan_.drawnLevel;
+  for (Wanted& w : wanted_) {
+    if (w.id.level == coarsest && coarsest != 0) continue;
+    auto it = tierOf.find(drawn.key(w.id.brick));
+    w.tier = it == tierOf.end() ? 2 : it->second;
+  }
+  // Coarsest first, then by tier; brick order within a tier.
+  std::stable_sort(wanted_.begin(), wanted_.end(), [&](const Wanted& a, const Wanted& b2) {
+    const int ta = a.id.level == coarsest && coarsest != 0 ? -1 : a.tier;
+    const int tb = b2.id.level == coarsest && coarsest != 0 ? -1 : b2.tier;
+    return ta < tb;
+  });
   lastRequest_.clear();
 }
 
@@ -116,6 +200,7 @@ Result<void> VolumeStreamer::setRegion(const StreamRegion& region) {
   if (plan->drawnLevel != plan_.drawnLevel || plan->coarsestLevel != plan_.coarsestLevel)
     return Error{ErrorCode::Unsupported, source_.name(),
                  "the edited view's bricks do not fit the GPU pool at the level drawn"};
+  region_ = region;
   want(*plan);
   plan_ = std::move(*plan);
   return {};
@@ -144,7 +229,8 @@ Result<bool> VolumeStreamer::pump() {
   std::unordered_set<ChunkKey, ChunkKeyHash> requested;
   std::uint64_t requestBytes = 0, builtBytes = 0;
   bool budgetLeft = true;
-  for (const BrickId& id : wanted_) {
+  for (const Wanted& w : wanted_) {
+    const BrickId& id = w.id;
     if (pv.resident(id)) continue;
     const int level = id.level + d;
     if (budgetLeft) {
@@ -162,7 +248,7 @@ Result<bool> VolumeStreamer::pump() {
     for (const ChunkKey& k :
          BrickBuilder::chunksOf(l, level, options_.brickSize, id.brick)) {
       if (!requested.insert(k).second) continue;
-      requests.push_back({k, id.level == coarsest ? 0 : 1});
+      requests.push_back({k, w.tier});
       requestBytes += l.chunkVoxels() * bytesPerVoxel(source_.type());
     }
   }
@@ -209,7 +295,8 @@ StreamProgress VolumeStreamer::progress() {
   p.drawnLevel = plan_.drawnLevel;
   const PagedVolume& pv = *renderer_.pagedVolume();
   const int coarsest = plan_.coarsestLevel - plan_.drawnLevel;
-  for (const BrickId& id : wanted_) {
+  for (const Wanted& w : wanted_) {
+    const BrickId& id = w.id;
     const bool r = pv.resident(id);
     ++p.wanted;
     p.resident += r;

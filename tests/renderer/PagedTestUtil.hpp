@@ -15,6 +15,7 @@
 
 #include "renderer/Renderer.hpp"
 #include "scene/BrickBuilder.hpp"
+#include "scene/ChunkCache.hpp"
 #include "scene/VolumeSource.hpp"
 
 namespace thinvol::test {
@@ -64,6 +65,11 @@ class PyramidSource final : public VolumeSource {
   }
   std::vector<Result<ChunkData>> readChunks(int level,
                                             std::span<const glm::ivec3> chunks) override {
+    {
+      std::lock_guard lock(gateMutex_);
+      for (glm::ivec3 c : chunks) order_.push_back({level, c});
+      calls_.push_back(chunks.size());
+    }
     if (level == 0) {
       std::unique_lock lock(gateMutex_);
       gateCv_.wait(lock, [&] { return open_; });
@@ -94,12 +100,23 @@ class PyramidSource final : public VolumeSource {
     gateCv_.notify_all();
   }
   std::uint64_t reads() const { return reads_; }
+  // The chunks asked for, in the order of the calls, and each call's count.
+  std::vector<ChunkKey> order() {
+    std::lock_guard lock(gateMutex_);
+    return order_;
+  }
+  std::vector<std::size_t> calls() {
+    std::lock_guard lock(gateMutex_);
+    return calls_;
+  }
 
  private:
   std::vector<Volume> volumes_;
   std::mutex gateMutex_;
   std::condition_variable gateCv_;
   bool open_ = true;
+  std::vector<ChunkKey> order_;
+  std::vector<std::size_t> calls_;
   std::atomic<std::uint64_t> reads_{0};
 };
 

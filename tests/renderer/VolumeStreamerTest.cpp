@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
+#include <thread>
 
 #include "MarchTestUtil.hpp"
 #include "PagedTestUtil.hpp"
@@ -231,6 +233,64 @@ TEST_F(VolumeStreamerTest, GrownRegionStreamsTheNewBricks) {
   EXPECT_LT((*s)->progress().resident, (*s)->progress().wanted);
   ASSERT_TRUE((*s)->waitComplete(30.0).value());
   EXPECT_EQ(maxChannelDiff(thin(cam, p), ref), 0.0);
+}
+
+// setViews: the chunks of what a zoomed-in view sees are read first.
+TEST_F(VolumeStreamerTest, ChunksInTheViewAreReadFirst) {
+  const Phantom& ph = cachedPhantom("scroll");
+  Shell shell = phantomShell(ph);
+  const RenderParams p = phantomParams(ph, RenderMode::Dvr);
+  // An orthographic view of one end of M_flat, a sixth of it wide.
+  Camera cam = fitCamera(shell, 64);
+  glm::dvec3 lo, hi;
+  shell.flatBounds(lo, hi);
+  cam.orthoHeight /= 6.0;
+  cam.orthoWidth /= 6.0;
+  const double x = lo.x + cam.orthoWidth / 2.0;
+  cam.eye.x = cam.target.x = x;
+  PyramidSource src(ph.volume, 3, 16);
+  src.setGate(false);
+  StreamerOptions o = options(ph.volume, 16, 64 << 20, 64 << 20);
+  o.loaderThreads = 1;
+  auto s = VolumeStreamer::create(*renderer_, src, region(shell, p), o);
+  ASSERT_TRUE(s.ok()) << s.error().message();
+  ASSERT_TRUE(renderer_->setShell(shell).ok());
+  const Camera views[] = {cam};
+  (*s)->setViews(views, false);
+  ASSERT_TRUE((*s)->pump().ok());
+  // The loader's first level-0 call (held at the gate) is its first batch.
+  std::vector<ChunkKey> first;
+  for (int i = 0; i < 500 && first.empty(); ++i) {
+    for (const ChunkKey& k : src.order())
+      if (k.level == 0) first.push_back(k);
+    if (first.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_FALSE(first.empty());
+  const std::size_t batch = src.calls().back();
+  first.resize(std::min(first.size(), batch));
+  // Each is near a vertex the view sees (its M_curv point within the reach
+  // and a chunk's diagonal of the chunk's box).
+  const double reach = std::max(ph.meta.front, ph.meta.back) + 16.0 * std::sqrt(3.0) *
+                                                                   ph.volume.minSpacing() * 2.0;
+  auto nearVisible = [&](const ChunkKey& k) {
+    const glm::dvec3 c = ph.volume.indexToPhysical(glm::dvec3(k.chunk * 16) + 8.0);
+    for (std::size_t v = 0; v < shell.vertexCount(); ++v) {
+      const glm::dvec2 q = cam.project(shell.mesh.flat[v]);
+      if (q.x < 0 || q.y < 0 || q.x > cam.width || q.y > cam.height) continue;
+      if (glm::length(shell.mesh.curved[v] - c) <= reach) return true;
+    }
+    return false;
+  };
+  for (const ChunkKey& k : first)
+    EXPECT_TRUE(nearVisible(k)) << k.chunk.x << "," << k.chunk.y << "," << k.chunk.z;
+  src.setGate(true);
+  ASSERT_TRUE((*s)->waitComplete(30.0).value());
+  // Ordered by key alone the first batch would not be the view's: some
+  // chunk read later is far from it.
+  bool someFar = false;
+  for (const ChunkKey& k : src.order())
+    if (k.level == 0) someFar = someFar || !nearVisible(k);
+  EXPECT_TRUE(someFar);
 }
 
 }  // namespace

@@ -165,8 +165,20 @@ void DesktopApp::pumpStream() {
   if (!streamer_) return;
   if (regionDirty_ && drag_ == Drag::None) {
     regionDirty_ = false;
+    viewsCamera_.reset();  // the new region's requests are ordered again
     if (auto r = streamer_->setRegion(interactiveRegion(data_.shell, data_.context.params)); !r)
       state_.status = r.error().message();
+  }
+  // What the view sees is read first: renewed when the camera moved (at
+  // most every quarter second, while bricks are missing).
+  const Camera& cam = activeCamera().camera();
+  const auto now = std::chrono::steady_clock::now();
+  if ((!viewsCamera_ || !(*viewsCamera_ == cam)) && now - viewsAt_ > std::chrono::milliseconds(250) &&
+      !streamer_->progress().complete()) {
+    const Camera views[] = {cam};
+    streamer_->setViews(views, state_.context);
+    viewsCamera_ = cam;
+    viewsAt_ = now;
   }
   auto changed = streamer_->pump();
   if (!changed)

@@ -113,6 +113,8 @@ class DesktopApp {
   // its region follows the shell after each finished edit.
   std::unique_ptr<gpu::VolumeStreamer> streamer_;
   bool regionDirty_ = false;
+  std::optional<Camera> viewsCamera_;  // the camera setViews last saw
+  std::chrono::steady_clock::time_point viewsAt_{};
   VkSurfaceKHR surface_ = VK_NULL_HANDLE;
   std::unique_ptr<DesktopSwapchain> swapchain_;
   std::unique_ptr<DesktopReadback> readback_;

@@ -24,9 +24,11 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "renderer/PagedVolume.hpp"
+#include "scene/Camera.hpp"
 #include "scene/ChunkCache.hpp"
 #include "scene/Residency.hpp"
 #include "scene/Shell.hpp"
@@ -92,6 +94,16 @@ class VolumeStreamer {
   // wanted sets are recomputed within the pool made by create().
   Result<void> setRegion(const StreamRegion& region);
 
+  // Orders the drawn level's requests by what the views see (spec: tiers):
+  // bricks near a face in a view first, then near a face within the views
+  // widened to twice their size, then the rest of the region. A face is in
+  // a view when its projection (M_flat for the thin view, M_curv for a
+  // classical one) meets the viewport; its bricks are those its M_curv box,
+  // widened by the sampling reach, meets (cheap and loose: this only
+  // orders). Call when the views move; the coarsest level always comes
+  // first.
+  void setViews(std::span<const Camera> views, bool classical);
+
   // Builds and uploads bricks whose chunks are resident (no I/O, within
   // uploadBytesPerPump) and renews the requests. True when something was
   // uploaded (the next frame must render). A loader's error ends streaming:
@@ -119,7 +131,12 @@ class VolumeStreamer {
   StreamerOptions options_;
   std::unique_ptr<ChunkCache> cache_;
   RegionPlan plan_;
-  std::vector<BrickId> wanted_;  // in upload order: the coarsest level first
+  struct Wanted {
+    BrickId id;
+    int tier = 1;  // the cache's request tier
+  };
+  std::vector<Wanted> wanted_;  // in upload order: the coarsest level first
+  StreamRegion region_;
   std::vector<ChunkKey> lastRequest_;
   std::optional<Error> failed_;
   bool reportedFailure_ = false;
