@@ -31,6 +31,10 @@ Result<nlohmann::json> renderStreamed(BenchContext& ctx, VolumeSource& source, c
                                       double tfMax) {
   gpu::Renderer& r = *ctx.gpu;
   nlohmann::json out;
+  // The render's own memory: VmHWM reset here (on lavapipe the pool and the
+  // pipelines are host memory too).
+  const ProcessMemory before = processMemory();
+  resetPeakRss();
   const auto t0 = Clock::now();
   gpu::StreamRegion region;
   region.shell = &shell;
@@ -123,6 +127,12 @@ Result<nlohmann::json> renderStreamed(BenchContext& ctx, VolumeSource& source, c
   out["bricks_resident"] = pr.resident;
   out["chunk_bytes_read"] = pr.bytesRead;
   out["cache_high_water_bytes"] = pr.cacheHighWater;
+  const ProcessMemory after = processMemory();
+  out["rss"] = {{"before_bytes", before.rssBytes},
+                {"peak_bytes", after.peakBytes},
+                {"peak_over_before_bytes",
+                 after.peakBytes > before.rssBytes ? after.peakBytes - before.rssBytes : 0},
+                {"peak_was_reset", after.peakWasReset}};
   out["width"] = cam.width;
   out["height"] = cam.height;
   out["pool_bytes"] = pr.poolBytes;

@@ -544,7 +544,10 @@ namespace {
 
 // A chunked store read whole: the level asked for, within the budget.
 Result<Volume> loadZarrLevel(const std::string& where, const VolumeLoadOptions& options) {
-  auto source = source::openZarr(where, SourceOptions{});
+  SourceOptions so;
+  so.cacheDir = options.cacheDir;
+  so.cacheDirBytes = options.cacheDirBytes;
+  auto source = source::openZarr(where, so);
   if (!source.ok()) return source.error();
   VolumeSource& s = **source;
   if (options.level < 0 || options.level >= s.levelCount())

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <thread>
 #include <unordered_map>
@@ -60,6 +61,54 @@ Result<std::optional<json>> readJson(ByteStore& store, const std::string& key) {
                        /*allow_exceptions=*/false);
   if (j.is_discarded()) return badInput(store.describe(key), "not valid JSON");
   return std::optional<json>(std::move(j));
+}
+
+// Answers read ahead in one fetch (a pyramid's level metadata: over HTTP,
+// in parallel), each handed out once; every other request goes to the
+// store. Also keeps what was read already (a bare array's .zarray).
+class ReadAhead final : public ByteStore {
+ public:
+  explicit ReadAhead(ByteStore& inner) : inner_(inner) {}
+  void keep(const std::string& key, Result<Blob> blob) {
+    ahead_.insert_or_assign(key, std::move(blob));
+  }
+  void readAhead(const std::vector<std::string>& keys) {
+    std::vector<ByteRequest> requests;
+    for (const std::string& k : keys) {
+      ByteRequest r{k};
+      r.maxBytes = kMaxMetadataBytes;
+      requests.push_back(r);
+    }
+    auto results = inner_.fetch(requests);
+    for (std::size_t i = 0; i < keys.size(); ++i) keep(keys[i], std::move(results[i]));
+  }
+  std::vector<Result<Blob>> fetch(std::span<const ByteRequest> requests) override {
+    std::vector<Result<Blob>> out;
+    for (const ByteRequest& r : requests) {
+      auto it = ahead_.find(r.key);
+      if (it != ahead_.end() && r.offset == 0 && r.length == ByteRequest::kWhole && !r.suffix &&
+          r.maxBytes == kMaxMetadataBytes) {
+        out.push_back(std::move(it->second));
+        ahead_.erase(it);
+      } else {
+        out.push_back(inner_.fetchOne(r));
+      }
+    }
+    return out;
+  }
+  std::string describe(std::string_view key) const override { return inner_.describe(key); }
+
+ private:
+  ByteStore& inner_;
+  std::map<std::string, Result<Blob>> ahead_;
+};
+
+// The bytes of a JSON document already parsed (to hand it on as read).
+Blob jsonBlob(const json& j) {
+  const std::string text = j.dump();
+  std::vector<std::byte> bytes(text.size());
+  std::memcpy(bytes.data(), text.data(), text.size());
+  return Blob(std::move(bytes));
 }
 
 // One resolution level: its array and where our x, y, z are in its dims.
@@ -437,10 +486,16 @@ Result<std::unique_ptr<VolumeSource>> openZarr(const std::string& pathOrUrl,
     auto http = openHttpStore(pathOrUrl);
     if (!http.ok()) return http.error();
     store = std::move(http).value();
+    if (!options.cacheDir.empty()) {
+      auto cached = openDiskCache(std::move(store), options.cacheDir, options.cacheDirBytes);
+      if (!cached.ok()) return cached.error();
+      store = std::move(cached).value();
+    }
   } else {
     store = openFolderStore(pathOrUrl);
   }
   const std::string where = pathOrUrl;
+  ReadAhead ahead(*store);
 
   std::vector<LevelArray> arrays;
   std::vector<SourceLevel> levels;
@@ -457,8 +512,10 @@ Result<std::unique_ptr<VolumeSource>> openZarr(const std::string& pathOrUrl,
     const std::string node = j.is_object() && j.contains("node_type") && j["node_type"].is_string()
                                  ? j["node_type"].get<std::string>()
                                  : "";
-    if (node == "array")
+    if (node == "array") {
       bareArray = true;
+      ahead.keep("zarr.json", jsonBlob(j));
+    }
     else if (node == "group")
       attrs = j.contains("attributes") ? j["attributes"] : json::object();
     else
@@ -467,6 +524,11 @@ Result<std::unique_ptr<VolumeSource>> openZarr(const std::string& pathOrUrl,
     auto zarray = readJson(*store, ".zarray");
     if (!zarray.ok()) return zarray.error();
     zarrFormat = 2;
+    // A bare array's metadata was just read (and v3's is absent).
+    if (*zarray) {
+      ahead.keep(".zarray", jsonBlob(**zarray));
+      ahead.keep("zarr.json", Blob{});
+    }
     if (*zarray) {
       bareArray = true;
     } else {
@@ -477,7 +539,7 @@ Result<std::unique_ptr<VolumeSource>> openZarr(const std::string& pathOrUrl,
     }
   }
   if (bareArray) {
-    auto a = openArray(*store, "", options);
+    auto a = openArray(ahead, "", options);
     if (!a.ok()) return a.error();
     TV_TRY(mapAxes(*a, a->meta.dimensionNames, where));
     levels.push_back(levelGeometry(*a, {}, {}, {}));
@@ -489,8 +551,16 @@ Result<std::unique_ptr<VolumeSource>> openZarr(const std::string& pathOrUrl,
     if (!image.ok()) return image.error();
     if (!*image) return badInput(where, "the group has no OME-NGFF multiscales");
     const zarr::OmeImage& ome = **image;
+    // Every level's metadata in one parallel fetch.
+    // (v2: also the zarr.json openArray tries first, absent.)
+    std::vector<std::string> keys;
     for (const zarr::OmeLevel& ol : ome.levels) {
-      auto a = openArray(*store, ol.path + "/", options);
+      keys.push_back(ol.path + "/zarr.json");
+      if (zarrFormat == 2) keys.push_back(ol.path + "/.zarray");
+    }
+    ahead.readAhead(keys);
+    for (const zarr::OmeLevel& ol : ome.levels) {
+      auto a = openArray(ahead, ol.path + "/", options);
       if (!a.ok()) return a.error();
       if (a->meta.shape.size() != ome.axisNames.size())
         return badInput(store->describe(ol.path), "the array has " +

@@ -130,6 +130,10 @@ TEST_F(ChunkedSourceCli, StreamedRenderEqualsTheStoreReadWhole) {
   auto bad = render("bad.png", {"--streaming", "on", "--cache-memory", "lots"});
   thinvol::test::expectOneErrorLine(bad, "--cache-memory", "not a size");
   EXPECT_FALSE(fs::exists(dir / "bad.png"));
+  auto noDir = render("nd.png", {"--cache-dir-size", "1G"});
+  thinvol::test::expectOneErrorLine(noDir, "--cache-dir-size", "needs --cache-dir");
+  auto badSize = render("bs.png", {"--cache-dir", (dir / "cache").string(), "--cache-dir-size", "x"});
+  thinvol::test::expectOneErrorLine(badSize, "--cache-dir-size", "not a size");
   auto cpuWait = render("cw.png", {"--cpu", "--max-wait", "1"});
   thinvol::test::expectOneErrorLine(cpuWait, "--max-wait", "applies to the GPU");
 }

@@ -397,6 +397,29 @@ TEST_F(ZarrHttpTest, FailuresAreOneLineInBoundedTime) {
 
 // A bare v2 array of 4 x 4 x 4 chunks (uncompressed, written here), served
 // with 0.2 s per request: one readLevel must keep 16 requests in flight.
+// Opening a pyramid over a slow server: every level's metadata in one
+// parallel fetch, each object asked for once.
+TEST_F(ZarrHttpTest, LevelMetadataIsFetchedOnceAndInParallel) {
+  REQUIRE_PYTHON();
+  ASSERT_NO_FATAL_FAILURE(serve({"--slow", "0.5"}));
+  const std::string name = "u1_raw_ome";
+  const Clock::time_point t0 = Clock::now();
+  auto remote = openOrFail(urlOf(name));
+  const double seconds = secondsSince(t0);
+  ASSERT_TRUE(remote);
+  ASSERT_GE(remote->levelCount(), 2);
+  std::map<std::string, int> perPath;
+  for (const auto& e : server_.requestLog()) ++perPath[e["path"].get<std::string>()];
+  for (const auto& [path, n] : perPath) EXPECT_EQ(n, 1) << path;
+  // Root: zarr.json (absent), .zarray (absent), .zattrs; then the levels
+  // together: 4 rounds of 0.5 s (2 s), not 3 + 2 per level (3.5 s).
+  const double rounds = 3.0 + 1.0;
+  EXPECT_LT(seconds, 0.5 * (rounds + 1.5)) << seconds << " s for " << remote->levelCount()
+                                            << " levels";
+  std::printf("[ figures  ] open of %d levels, server delay 0.5 s: %.2f s, %zu requests\n",
+              remote->levelCount(), seconds, perPath.size());
+}
+
 TEST_F(ZarrHttpTest, ChunksAreReadInParallel) {
   const fs::path dir =
       fs::temp_directory_path() / ("thinvol-zarr-http-parallel-" + std::to_string(::getpid()));
@@ -438,6 +461,9 @@ TEST_F(ZarrHttpTest, ChunksAreReadInParallel) {
   ASSERT_TRUE(local && remote);
   ASSERT_EQ(remote->level(0).chunkCount(), glm::ivec3(kChunks));
   const std::size_t metadataRequests = server_.requestLog().size();
+  // A bare v2 array's metadata: .zarray once (and the absent zarr.json once).
+  EXPECT_EQ(server_.requestsFor("/many_chunks/.zarray"), 1u);
+  EXPECT_EQ(server_.requestsFor("/many_chunks/zarr.json"), 1u);
 
   const Clock::time_point t0 = Clock::now();
   auto v = remote->readLevel(0, kMaxLevelBytes);

@@ -55,15 +55,17 @@ std::vector<Camera> viewCameras(const Camera& camera, std::optional<double> ipd)
 // resident or --max-wait passed (then warns what share is drawn coarser).
 Result<void> waitForBricks(gpu::VolumeStreamer& streamer, double maxWait, bool quiet) {
   Progress progress("stream", quiet);
+  const auto t0 = std::chrono::steady_clock::now();
   auto done = streamer.waitComplete(
       maxWait, [&](const gpu::StreamProgress& p) { progress.update(p.residentFraction()); });
   if (!done) return done.error();
   progress.finish();
   const gpu::StreamProgress p = streamer.progress();
   if (!quiet)
-    std::fprintf(stderr, "streamed %s of chunks: %llu of %llu bricks resident%s\n",
-                 byteText(p.bytesRead).c_str(), (unsigned long long)p.resident,
-                 (unsigned long long)p.wanted,
+    std::fprintf(stderr, "streamed %s of chunks in %.2f s: %llu of %llu bricks resident%s\n",
+                 byteText(p.bytesRead).c_str(),
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                 (unsigned long long)p.resident, (unsigned long long)p.wanted,
                  *done ? "" : " (--max-wait passed: the rest is drawn from coarser levels)");
   return {};
 }

@@ -49,6 +49,13 @@ void addSceneInputOptions(CLI::App& cmd, SceneInputOptions& o) {
   cmd.add_option("--level", o.level, "OME-Zarr stores: the resolution level to read (0 = finest)")
       ->check(CLI::Range(0, 63))
       ->group("Data");
+  cmd.add_option("--cache-dir", o.cacheDir,
+                 "http(s) stores: keep what is fetched in this folder (checked, reused by later "
+                 "runs)")
+      ->group("Data");
+  cmd.add_option("--cache-dir-size", o.cacheDirSize,
+                 "Size limit of --cache-dir, e.g. 50G (default 10G; least recently used first out)")
+      ->group("Data");
 }
 
 namespace {
@@ -56,6 +63,14 @@ namespace {
 Result<VolumeLoadOptions> volumeOptions(const SceneInputOptions& o) {
   VolumeLoadOptions vo;
   vo.level = o.level;
+  vo.cacheDir = o.cacheDir;
+  if (!o.cacheDirSize.empty()) {
+    auto bytes = parseByteSize(o.cacheDirSize);
+    if (!bytes || *bytes == 0)
+      return badInput("--cache-dir-size", "not a size: '" + o.cacheDirSize + "' (e.g. 50G)");
+    if (o.cacheDir.empty()) return badInput("--cache-dir-size", "needs --cache-dir");
+    vo.cacheDirBytes = *bytes;
+  }
   if (!o.maxMemory.empty()) {
     auto bytes = parseByteSize(o.maxMemory);
     if (!bytes || *bytes == 0)
@@ -165,8 +180,12 @@ Result<LoadedScene> loadSceneData(const SceneInputOptions& o) {
     if (!vo.ok()) return vo.error();
     const std::uint64_t budget = vo->maxMemoryBytes ? vo->maxMemoryBytes : defaultMemoryBudget();
     const bool chunked = !vo->raw && isChunkedSourcePath(o.volume);
+    SourceOptions so;
+    so.maxMemoryBytes = budget;
+    so.cacheDir = vo->cacheDir;
+    so.cacheDirBytes = vo->cacheDirBytes;
     if (o.lazyVolume && chunked) {
-      auto source = openVolumeSource(o.volume);
+      auto source = openVolumeSource(o.volume, so);
       if (!source.ok()) return source.error();
       // Zarr stores stay lazy; a TIFF stack or raw file that fits is read
       // whole as before (check then reports its value range).
@@ -178,8 +197,6 @@ Result<LoadedScene> loadSceneData(const SceneInputOptions& o) {
       }
     } else if (!o.streaming.empty() && o.streaming != "off" && !vo->raw &&
                (chunked || o.streaming == "on")) {
-      SourceOptions so;
-      so.maxMemoryBytes = budget;
       auto source = openVolumeSource(o.volume, so);
       if (!source.ok()) return source.error();
       if (shouldStream(**source, o.streaming, budget)) {

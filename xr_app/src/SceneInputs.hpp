@@ -32,6 +32,7 @@ struct SceneInputOptions {
   bool bigEndian = false;
   std::string maxMemory;
   int level = 0;  // OME-Zarr: the level read
+  std::string cacheDir, cacheDirSize;  // http(s) stores: the disk cache
   // M_curv alone (no --flat, no --flat-from-uv): flattened on load with
   // ARAP; --save-flat writes the M_flat in use (flattened or given).
   std::string saveFlat;

@@ -78,4 +78,13 @@ bool isHttpUrl(std::string_view text);
 Result<std::unique_ptr<ByteStore>> openHttpStore(std::string_view url,
                                                  const HttpOptions& options = {});
 
+// A disk cache in front of a (remote) store: each answer (an object, a
+// range or "absent") kept as a checked file in dir (created if needed),
+// least recently used files removed past maxBytes. A damaged file is
+// fetched again; a full disk only stops the caching. For stores whose
+// objects do not change (published scans).
+Result<std::unique_ptr<ByteStore>> openDiskCache(std::unique_ptr<ByteStore> inner,
+                                                 const std::filesystem::path& dir,
+                                                 std::uint64_t maxBytes);
+
 }  // namespace thinvol

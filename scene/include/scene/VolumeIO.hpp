@@ -37,6 +37,9 @@ struct VolumeLoadOptions {
   std::optional<RawVolumeSpec> raw;  // set: read the file as raw voxels
   std::uint64_t maxMemoryBytes = 0;  // 0: defaultMemoryBudget()
   int level = 0;  // multiscale stores (OME-Zarr): the level read, 0 = finest
+  // http(s) stores: SourceOptions::cacheDir / cacheDirBytes.
+  std::string cacheDir;
+  std::uint64_t cacheDirBytes = std::uint64_t(10) << 30;
 };
 
 // Half of the physical memory of this machine.

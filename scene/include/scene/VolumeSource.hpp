@@ -109,6 +109,10 @@ struct SourceOptions {
   // Volumes that cannot be read lazily (NIfTI, DICOM, compressed NRRD) are
   // read whole with loadVolume within this budget (0: defaultMemoryBudget()).
   std::uint64_t maxMemoryBytes = 0;
+  // http(s) stores: a disk cache of what was fetched (empty: none), and
+  // its size limit.
+  std::string cacheDir;
+  std::uint64_t cacheDirBytes = std::uint64_t(10) << 30;
 };
 
 // An in-core volume as a source (one level, the given chunk shape): for
