@@ -74,6 +74,7 @@ StreamingSizes streamingSizesFor(const BenchConfig& c) {
       break;
   }
   if (c.cacheMemoryBytes > 0) s.cacheBytes = c.cacheMemoryBytes;
+  if (c.streamingRenderWidth > 0) s.renderWidth = c.streamingRenderWidth;
   return s;
 }
 

@@ -20,6 +20,7 @@ CommandRun addBenchCommand(CLI::App& app, const GlobalOptions& g) {
     std::vector<std::string> parts;
     std::string zarrDir, zarrCodec = "blosc-lz4";
     std::uint64_t cacheMemoryMiB = 0;
+    int renderWidth = 0;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -47,6 +48,10 @@ CommandRun addBenchCommand(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--cache-memory", o->cacheMemoryMiB,
                   "streaming: host chunk cache budget in MiB (default 512; --tiny 64)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--render-width", o->renderWidth,
+                  "streaming: the rendered images' width (default 960, --quick 480; the height "
+                  "follows the shell's aspect)")
+      ->check(CLI::Range(16, 8192));
   return [o, &g]() -> Result<int> {
     if (o->quick && o->tiny) return badInput("--tiny", "cannot be combined with --quick");
     bench::BenchConfig c;
@@ -60,6 +65,7 @@ CommandRun addBenchCommand(CLI::App& app, const GlobalOptions& g) {
     c.zarrDir = o->zarrDir;
     c.zarrCodec = o->zarrCodec;
     c.cacheMemoryBytes = o->cacheMemoryMiB << 20;
+    c.streamingRenderWidth = o->renderWidth;
     if (!g.quiet)
       c.log = [](const std::string& line) { std::fprintf(stderr, "bench: %s\n", line.c_str()); };
     auto report = bench::runBench(c);

@@ -39,6 +39,9 @@ struct BenchConfig {
   std::string zarrDir;
   std::string zarrCodec = "blosc-lz4";
   std::uint64_t cacheMemoryBytes = 0;
+  // The streaming renders' width (0: per size, 960 for the full run; a GPU
+  // takes 1920, the 1920 x 1080-class frame).
+  int streamingRenderWidth = 0;
   // One progress line at a time (no newline); may be empty.
   std::function<void(const std::string&)> log;
 };
