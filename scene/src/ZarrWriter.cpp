@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "ZarrCodecs.hpp"
+#include "ZarrPyramid.hpp"
 #include "ZarrWriterMetadata.hpp"
 #include "scene/AtomicFile.hpp"
 #include "scene/VolumeIO.hpp"
@@ -34,58 +35,10 @@ constexpr int kMaxLevels = 32;
 constexpr int kMaxShards = 64;
 constexpr std::uint64_t kNoChunk = ~std::uint64_t(0);  // sharding index: absent inner chunk
 
-template <class T>
-T load(const std::byte* p, std::size_t i) {
-  T v;
-  std::memcpy(&v, p + i * sizeof(T), sizeof(T));
-  return v;
-}
-
-// One coarse slice from two fine slices (the same slice twice at an odd end):
-// the 2x2x2 mean, indices clamped at odd x/y ends, integers rounded half up.
-template <class T>
-void meanOfSlices(const std::byte* a, const std::byte* b, glm::ivec2 fine, std::byte* out) {
-  const glm::ivec2 coarse = (fine + 1) / 2;
-  for (int j = 0; j < coarse.y; ++j) {
-    const std::size_t r0 = std::size_t(2 * j) * fine.x;
-    const std::size_t r1 = std::size_t(std::min(2 * j + 1, fine.y - 1)) * fine.x;
-    for (int i = 0; i < coarse.x; ++i) {
-      const std::size_t i0 = std::size_t(2 * i), i1 = std::size_t(std::min(2 * i + 1, fine.x - 1));
-      T v;
-      if constexpr (std::is_floating_point_v<T>) {
-        const double s = double(load<T>(a, r0 + i0)) + load<T>(a, r0 + i1) + load<T>(a, r1 + i0) +
-                         load<T>(a, r1 + i1) + load<T>(b, r0 + i0) + load<T>(b, r0 + i1) +
-                         load<T>(b, r1 + i0) + load<T>(b, r1 + i1);
-        v = T(s / 8.0);
-      } else {
-        const std::int64_t s = std::int64_t(load<T>(a, r0 + i0)) + load<T>(a, r0 + i1) +
-                               load<T>(a, r1 + i0) + load<T>(a, r1 + i1) + load<T>(b, r0 + i0) +
-                               load<T>(b, r0 + i1) + load<T>(b, r1 + i0) + load<T>(b, r1 + i1);
-        v = T((s + 4) >> 3);  // floor((s + 4) / 8): half up, negatives too
-      }
-      std::memcpy(out + (std::size_t(j) * coarse.x + i) * sizeof(T), &v, sizeof(T));
-    }
-  }
-}
-
-void meanOfSlices(VoxelType t, const std::byte* a, const std::byte* b, glm::ivec2 fine,
-                  std::byte* out) {
-  switch (t) {
-    case VoxelType::U8:
-      return meanOfSlices<std::uint8_t>(a, b, fine, out);
-    case VoxelType::U16:
-      return meanOfSlices<std::uint16_t>(a, b, fine, out);
-    case VoxelType::I16:
-      return meanOfSlices<std::int16_t>(a, b, fine, out);
-    case VoxelType::F32:
-      return meanOfSlices<float>(a, b, fine, out);
-  }
-}
-
 bool allZero(std::span<const std::byte> b) {
   std::size_t i = 0;
   for (; i + 8 <= b.size(); i += 8)
-    if (load<std::uint64_t>(b.data() + i, 0) != 0) return false;
+    if (std::uint64_t w; std::memcpy(&w, b.data() + i, 8), w != 0) return false;
   for (; i < b.size(); ++i)
     if (b[i] != std::byte{0}) return false;
   return true;
@@ -180,6 +133,7 @@ class StoreWriter {
         vb_(bytesPerVoxel(in.type())),
         codecs_(zarr::chunkCodecs(o.codec, in.type())) {
     threads_ = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    budget_ = o.memoryBudget > 0 ? o.memoryBudget : defaultMemoryBudget();
   }
 
   Result<ZarrWriteStats> run() {
@@ -191,9 +145,14 @@ class StoreWriter {
           zarr::arrayMetadata(levels_[l].info, type_, o_.codec, o_.zarrFormat);
       TV_TRY(writeBytesAtomically(dir / file, text.data(), text.size()));
     }
-    TV_TRY(readLevel0());
-    for (const LevelState& l : levels_)
-      CHECK(l.slabZ0 == l.info.dims.z && l.filled == 0 && l.shards.empty());
+    if (tiled_) {
+      TV_TRY(writeTiled());
+    } else {
+      TV_TRY(readLevel0());
+      for (const LevelState& l : levels_)
+        CHECK(l.slabZ0 == l.info.dims.z && l.filled == 0 && l.shards.empty());
+    }
+    stats_.tiled = tiled_;
     std::string name = o_.name.empty() ? fs::path(in_.name()).filename().string() : o_.name;
     for (const auto& [file, text] :
          zarr::groupMetadata(stats_.levels, o_.zarrFormat, name.empty() ? "image" : name))
@@ -214,6 +173,8 @@ class StoreWriter {
   std::size_t vb_;
   std::vector<zarr::BytesCodec> codecs_;
   int threads_ = 1;
+  std::uint64_t budget_ = 0;
+  bool tiled_ = false;
   std::vector<LevelState> levels_;
   ZarrWriteStats stats_;
   std::atomic<std::uint64_t> written_{0}, skipped_{0}, bytes_{0};
@@ -243,7 +204,7 @@ class StoreWriter {
           "axis-aligned with the source's origin and spacing");
     glm::ivec3 dims = src.dims, factor(1);
     const int wanted = o_.levels > 0 ? o_.levels : kMaxLevels;
-    const std::uint64_t budget = defaultMemoryBudget();
+    const std::uint64_t budget = budget_;
     while (int(levels_.size()) < wanted) {
       LevelState l;
       l.info.dims = dims;
@@ -257,11 +218,15 @@ class StoreWriter {
       l.info.translation = src.origin + (glm::dvec3(factor) - 1.0) * 0.5 * src.spacing;
       l.sliceBytes = std::size_t(dims.x) * dims.y * vb_;
       totalVoxels_ += std::uint64_t(dims.x) * dims.y * dims.z;
-      if (levels_.empty() && 3 * std::uint64_t(l.sliceBytes) * l.info.chunk.z > budget)
-        return Error{ErrorCode::Unsupported, in_.name(),
-                     "a slab of " + std::to_string((l.sliceBytes * l.info.chunk.z) >> 20) +
-                         " MiB (one chunk row) does not fit the memory budget; use a smaller "
-                         "chunk"};
+      if (levels_.empty() && 3 * std::uint64_t(l.sliceBytes) * l.info.chunk.z > budget) {
+        if (o_.shards > 0)
+          return Error{ErrorCode::Unsupported, in_.name(),
+                       "a slab of " + std::to_string((l.sliceBytes * l.info.chunk.z) >> 20) +
+                           " MiB (one chunk row) does not fit the memory budget, and sharded "
+                           "stores are written a slab at a time; write it unsharded or use a "
+                           "smaller chunk"};
+        tiled_ = true;  // unsharded: in tiles (writeTiled)
+      }
       stats_.levels.push_back(l.info);
       levels_.push_back(std::move(l));
       if (o_.levels == 0 && std::max({dims.x, dims.y, dims.z}) <= o_.chunk) break;
@@ -344,7 +309,7 @@ class StoreWriter {
       for (std::size_t p = 0; p < coarseSlices; ++p) {
         const std::byte* a = slices[2 * p];
         const std::byte* b = 2 * p + 1 < slices.size() ? slices[2 * p + 1] : a;
-        meanOfSlices(type_, a, b, fine, coarse.data() + p * coarseBytes);
+        zarr::meanOfSlices(type_, a, b, fine, coarse.data() + p * coarseBytes);
       }
       l.hasCarry = odd && !last;
       if (l.hasCarry) l.carry.assign(slices.back(), slices.back() + l.sliceBytes);
@@ -355,6 +320,100 @@ class StoreWriter {
     l.slabZ0 += l.filled;
     l.filled = 0;
     return {};
+  }
+
+  // The tile of a level: chunk-depth boxes of whole rows (a band of chunk
+  // rows) where a band fits a quarter of the budget, else of chunk columns;
+  // coarser levels also hold the 8x larger box of the level above.
+  glm::ivec2 tileOf(std::size_t li) const {
+    const ZarrLevelInfo& info = levels_[li].info;
+    const std::uint64_t factor = li == 0 ? 1 : 9;
+    const std::uint64_t voxels = std::max<std::uint64_t>(
+        budget_ / (4 * factor * vb_ * std::uint64_t(info.chunk.z)), 1);
+    const glm::ivec2 c(info.chunk.x, info.chunk.y);
+    const glm::ivec2 whole = (glm::ivec2(info.dims.x, info.dims.y) + c - 1) / c * c;
+    glm::ivec2 t;
+    if (std::uint64_t(whole.x) * std::uint64_t(c.y) <= voxels) {
+      t.x = whole.x;
+      t.y = int(std::min<std::uint64_t>(whole.y, voxels / std::uint64_t(whole.x) / c.y * c.y));
+    } else {
+      t.y = c.y;
+      t.x = int(std::max<std::uint64_t>(c.x, voxels / std::uint64_t(c.y) / c.x * c.x));
+    }
+    return glm::max(t, c);
+  }
+
+  // Tiled order: level 0 from the source, every coarser level from the level
+  // above as written (read back from this store), a tile at a time.
+  Result<void> writeTiled() {
+    for (std::size_t li = 0; li < levels_.size(); ++li) {
+      std::unique_ptr<VolumeSource> above;
+      if (li > 0) {
+        SourceOptions so;
+        auto s = openVolumeSource((out_ / std::to_string(li - 1)).string(), so);
+        if (!s.ok()) return s.error();
+        above = std::move(s).value();
+      }
+      const ZarrLevelInfo& info = levels_[li].info;
+      const glm::ivec2 tile = tileOf(li);
+      Bytes box, fine;
+      for (int z0 = 0; z0 < info.dims.z; z0 += info.chunk.z)
+        for (int y0 = 0; y0 < info.dims.y; y0 += tile.y)
+          for (int x0 = 0; x0 < info.dims.x; x0 += tile.x) {
+            if (o_.cancel && o_.cancel->load()) return ioError(out_.string(), "interrupted");
+            const glm::ivec3 lo(x0, y0, z0);
+            const glm::ivec3 hi = glm::min(lo + glm::ivec3(tile, info.chunk.z), info.dims);
+            const glm::ivec3 size = hi - lo;
+            const std::uint64_t n = std::uint64_t(size.x) * size.y * size.z;
+            box.resize(n * vb_);
+            if (li == 0) {
+              TV_TRY(in_.readBox(0, lo, hi, box));
+              stats_.bytesRead += box.size();
+            } else {
+              const glm::ivec3 fineDims = levels_[li - 1].info.dims;
+              const glm::ivec3 flo = 2 * lo, fhi = glm::min(2 * hi, fineDims);
+              const glm::ivec3 fs = fhi - flo;
+              fine.resize(std::size_t(fs.x) * fs.y * fs.z * vb_);
+              TV_TRY(above->readBox(0, flo, fhi, fine));
+              zarr::meanOfBox(type_, fine.data(), fineDims, lo, hi, box.data());
+            }
+            TV_TRY(writeBoxChunks(li, lo, hi, box));
+            doneVoxels_ += n;
+            if (progress_) progress_(0.99 * double(doneVoxels_) / double(totalVoxels_));
+          }
+    }
+    return {};
+  }
+
+  // The chunks of a box that starts on chunk boundaries (unsharded).
+  Result<void> writeBoxChunks(std::size_t li, glm::ivec3 lo, glm::ivec3 hi, const Bytes& box) {
+    const ZarrLevelInfo& info = levels_[li].info;
+    const glm::ivec3 size = hi - lo;
+    const glm::ivec3 c0 = lo / info.chunk, count = (size + info.chunk - 1) / info.chunk;
+    const std::size_t chunkBytes = std::size_t(info.chunk.x) * info.chunk.y * info.chunk.z * vb_;
+    return parallelFor(count.x * count.y * count.z, threads_, [&](int idx, Bytes& buf) -> Result<void> {
+      const glm::ivec3 k(idx % count.x, idx / count.x % count.y, idx / (count.x * count.y));
+      const glm::ivec3 c = c0 + k;
+      const glm::ivec3 a = c * info.chunk - lo;  // in the box
+      const glm::ivec3 e = glm::min(info.chunk, size - a);
+      buf.assign(chunkBytes, std::byte{0});
+      for (int z = 0; z < e.z; ++z)
+        for (int y = 0; y < e.y; ++y)
+          std::memcpy(buf.data() + (std::size_t(z) * info.chunk.y + y) * info.chunk.x * vb_,
+                      box.data() + ((std::size_t(a.z + z) * size.y + (a.y + y)) * size.x + a.x) * vb_,
+                      std::size_t(e.x) * vb_);
+      if (allZero(buf)) {
+        ++skipped_;
+        return {};
+      }
+      Bytes enc = zarr::encodeBytes(codecs_, buf);
+      ++written_;
+      const fs::path p = chunkPath(li, c);
+      TV_TRY(ensureDir(p.parent_path()));
+      TV_TRY(appendFile(tmpOf(p), enc, "wb"));
+      bytes_ += enc.size();
+      return renameInto(tmpOf(p), p);
+    });
   }
 
   fs::path chunkPath(std::size_t li, glm::ivec3 c) const {

@@ -124,6 +124,16 @@ TEST_F(ConvertCli, BadOptionsAreOneLine) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// Level 0 of a store through thinvol's reader, as bytes ("" on failure).
+std::string level0Bytes(const fs::path& store) {
+  auto src = thinvol::openVolumeSource(store.string());
+  EXPECT_TRUE(src.ok()) << (src.ok() ? "" : src.error().message());
+  if (!src.ok()) return "";
+  auto got = (*src)->readLevel(0, std::uint64_t(1) << 30);
+  EXPECT_TRUE(got.ok()) << (got.ok() ? "" : got.error().message());
+  return got.ok() ? bytesOf(*got) : "";
+}
+
 TEST_F(ConvertCli, TiffStackFolderToShardedV3) {
   const Volume v = makeVolume({33, 26, 19});
   ASSERT_TRUE(thinvol::saveVolumeSlices(v, dir / "slices", thinvol::SliceFormat::Tiff).ok());
@@ -132,17 +142,45 @@ TEST_F(ConvertCli, TiffStackFolderToShardedV3) {
                 "--zarr", "3", "--shards", "2", "--codec", "blosc-zstd"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("shards"), std::string::npos) << r.out;
-  auto src = thinvol::openVolumeSource(out.string());
-  ASSERT_TRUE(src.ok()) << src.error().message();
-  auto got = (*src)->readLevel(0, std::uint64_t(1) << 30);
-  ASSERT_TRUE(got.ok()) << got.error().message();
-  EXPECT_EQ(bytesOf(*got), bytesOf(v));
+  EXPECT_EQ(level0Bytes(out), bytesOf(v));
   if (haveZarrPython()) {
     const fs::path out2 = dir / "t2.zarr";
     r = run({"convert", (dir / "slices").string(), "--out", out2.string(), "--chunk", "8"});
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_EQ(readWithZarrPython(out2), bytesOf(v));
   }
+  expectNoTemporaries();
+}
+
+// Slices larger than --max-memory allows: written in tiles, read back equal
+// (by zarr-python too), the same files as the streaming order.
+TEST_F(ConvertCli, TiffStackLargerThanTheMemoryBudgetIsWrittenInTiles) {
+  const Volume v = makeVolume({45, 38, 21});
+  ASSERT_TRUE(thinvol::saveVolumeSlices(v, dir / "slices", thinvol::SliceFormat::Tiff).ok());
+  const fs::path tiled = dir / "tiled.zarr", whole = dir / "whole.zarr";
+  auto r = run({"convert", (dir / "slices").string(), "--out", tiled.string(), "--chunk", "8",
+                "--max-memory", "48K"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("written in tiles"), std::string::npos) << r.out;
+  r = run({"convert", (dir / "slices").string(), "--out", whole.string(), "--chunk", "8"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.find("written in tiles"), std::string::npos) << r.out;
+  EXPECT_EQ(level0Bytes(tiled), bytesOf(v));
+  std::size_t compared = 0;
+  for (const auto& e : fs::recursive_directory_iterator(whole)) {
+    if (!e.is_regular_file()) continue;
+    const fs::path rel = fs::relative(e.path(), whole);
+    if (rel.filename() == ".zattrs") continue;  // names the store
+    EXPECT_EQ(slurp(tiled / rel), slurp(e.path())) << rel;
+    ++compared;
+  }
+  EXPECT_GT(compared, 20u);
+  if (haveZarrPython()) {
+    EXPECT_EQ(readWithZarrPython(tiled), bytesOf(v));
+  }
+  auto bad = run({"convert", (dir / "slices").string(), "--out", (dir / "b.zarr").string(),
+                  "--max-memory", "lots"});
+  thinvol::test::expectOneErrorLine(bad, "--max-memory", "not a size");
   expectNoTemporaries();
 }
 

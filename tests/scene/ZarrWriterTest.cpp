@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -444,3 +445,56 @@ TEST_F(ZarrWriterTest, Refusals) {
 }
 
 }  // namespace
+
+// Slices too large for the memory budget: the store is written in tiles
+// (bands of rows, or chunk columns when a band does not fit), each coarser
+// level from the one above read back; every file equals the streaming
+// order's, byte for byte.
+TEST_F(ZarrWriterTest, TiledOrderWritesTheSameStore) {
+  auto files = [](const fs::path& root) {
+    std::map<std::string, std::string> out;
+    for (const auto& e : fs::recursive_directory_iterator(root))
+      if (e.is_regular_file()) {
+        std::ifstream f(e.path(), std::ios::binary);
+        std::stringstream ss;
+        ss << f.rdbuf();
+        out[fs::relative(e.path(), root).string()] = ss.str();
+      }
+    return out;
+  };
+  for (VoxelType t : {VoxelType::U16, VoxelType::F32})
+    for (int format : {2, 3}) {
+      const Volume v = makeVolume(kDims, t);
+      ZarrWriteOptions o;
+      o.chunk = 8;
+      o.zarrFormat = format;
+      const std::string tag = std::string(typeName(t)) + "-v" + std::to_string(format);
+      const auto streamed = write(v, dir_ / (tag + "-streamed.zarr"), o);
+      EXPECT_FALSE(streamed.tiled);
+      for (std::uint64_t budget : {std::uint64_t(16) << 10, std::uint64_t(40) << 10}) {
+        o.memoryBudget = budget;
+        const fs::path out = dir_ / (tag + "-tiled-" + std::to_string(budget) + ".zarr");
+        const auto tiled = write(v, out, o);
+        EXPECT_TRUE(tiled.tiled) << tag;
+        EXPECT_EQ(tiled.chunksWritten, streamed.chunksWritten) << tag;
+        EXPECT_EQ(tiled.chunksSkipped, streamed.chunksSkipped) << tag;
+        EXPECT_EQ(tiled.bytesRead, streamed.bytesRead) << tag;
+        const auto a = files(dir_ / (tag + "-streamed.zarr")), b = files(out);
+        ASSERT_EQ(a.size(), b.size()) << tag;
+        for (const auto& [name, bytes] : a) {
+          auto it = b.find(name);
+          ASSERT_NE(it, b.end()) << tag << ": " << name;
+          EXPECT_TRUE(it->second == bytes) << tag << " budget " << budget << ": " << name;
+        }
+      }
+      // Sharded stores need the streaming order: one clear refusal.
+      o.memoryBudget = std::uint64_t(16) << 10;
+      if (format == 3) {
+        o.shards = 2;
+        auto src = thinvol::makeMemorySource(v, glm::ivec3(8));
+        auto r = thinvol::writeOmeZarr(*src, dir_ / (tag + "-sharded.zarr"), o);
+        ASSERT_FALSE(r.ok());
+        EXPECT_NE(r.error().message().find("sharded"), std::string::npos) << r.error().message();
+      }
+    }
+}

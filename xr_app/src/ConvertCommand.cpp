@@ -85,6 +85,7 @@ CommandRun addConvertCommand(CLI::App& app, const GlobalOptions& g) {
     std::vector<int> dims;
     std::string type;
     std::vector<double> spacing;
+    std::string maxMemory;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -111,6 +112,9 @@ CommandRun addConvertCommand(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--threads", o->threads, "Encoding threads (0: all cores)")
       ->check(CLI::Range(0, 256));
   cmd->add_flag("--force", o->force, "Replace OUT if it exists");
+  cmd->add_option("--max-memory", o->maxMemory,
+                  "Memory for the writer's buffers, e.g. 4G (default: half of physical memory); "
+                  "slices too large for it are written in tiles");
   cmd->add_option("--dims", o->dims, "Raw volume: dimensions X,Y,Z")
       ->expected(3)
       ->delimiter(',')
@@ -147,6 +151,12 @@ CommandRun addConvertCommand(CLI::App& app, const GlobalOptions& g) {
     wo.threads = o->threads;
     wo.name = fs::path(o->in).filename().string();
     wo.cancel = &stopRequested();
+    if (!o->maxMemory.empty()) {
+      auto bytes = parseByteSize(o->maxMemory);
+      if (!bytes || *bytes == 0)
+        return badInput("--max-memory", "not a size: '" + o->maxMemory + "' (e.g. 4G, 512M)");
+      wo.memoryBudget = *bytes;
+    }
 
     const fs::path tmp = sibling(out, ".tmp-");
     fs::remove_all(tmp, ec);
@@ -178,13 +188,14 @@ CommandRun addConvertCommand(CLI::App& app, const GlobalOptions& g) {
         stats->shardsWritten ? ", " + std::to_string(stats->shardsWritten) + " shards" : "";
     std::printf(
         "convert: %s -> %s: %dx%dx%d %s, zarr v%d %s, %zu levels, %llu chunks written, %llu "
-        "skipped (all fill)%s, %.1f MiB in %.2f s (opening %.2f s), %.1f MB/s of voxels\n",
+        "skipped (all fill)%s, %.1f MiB in %.2f s (opening %.2f s), %.1f MB/s of voxels%s\n",
         o->in.c_str(), out.string().c_str(), d.x, d.y, d.z,
         std::string(toString((*src)->type())).c_str(), o->zarr, o->codec.c_str(),
         stats->levels.size(), static_cast<unsigned long long>(stats->chunksWritten),
         static_cast<unsigned long long>(stats->chunksSkipped), shards.c_str(),
         double(stats->bytesWritten) / (1024.0 * 1024.0), seconds, openSeconds,
-        seconds > 0 ? double(stats->bytesRead) / 1e6 / seconds : 0.0);
+        seconds > 0 ? double(stats->bytesRead) / 1e6 / seconds : 0.0,
+        stats->tiled ? ", written in tiles (the slices exceed --max-memory)" : "");
     return 0;
   };
 }

@@ -13,6 +13,12 @@
 // factor f (2^l where halved), translation = origin + (f - 1) / 2 x spacing,
 // the centre of the first coarse voxel, in millimetres.
 //
+// Slices too large for three slabs in memory (a scroll's 14376 x 7888
+// uint16 with 128-deep chunks: 29 GB a slab) are written in tiles instead
+// (ZarrWriteOptions::memoryBudget): level 0 a band at a time, every coarser
+// level computed from the level above as stored, the same bytes as the
+// streaming order; sharded stores need the streaming order.
+//
 // Chunks whose voxels are all the fill value (0) are not written: a missing
 // chunk reads as fill, so the empty air around a scroll costs nothing.
 // Chunks and shards are written to "<key>.tmp" and renamed; the group
@@ -52,6 +58,12 @@ struct ZarrWriteOptions {
   // Set by another thread (a signal handler): the writer stops after the
   // slab at hand with the error "interrupted".
   const std::atomic<bool>* cancel = nullptr;
+  // Memory for the writer's buffers (0: defaultMemoryBudget()). When three
+  // slabs of whole slices (X x Y x chunk) do not fit, an unsharded store is
+  // written in tiles instead: level 0 one box of chunk depth and a band of
+  // rows (or of chunk columns) at a time, then each coarser level from the
+  // level above read back from the store, with the same voxels and chunks.
+  std::uint64_t memoryBudget = 0;
 };
 
 struct ZarrLevelInfo {
@@ -68,6 +80,7 @@ struct ZarrWriteStats {
   std::uint64_t shardsWritten = 0;
   std::uint64_t bytesWritten = 0;  // chunk and shard files
   std::uint64_t bytesRead = 0;     // level 0 voxels read from the source
+  bool tiled = false;              // written in tiles (the slices did not fit memory)
   // What the store cannot say about the source (a non-identity direction:
   // NGFF has none, so the store is written axis-aligned with the source's
   // origin and spacing), one line each.
