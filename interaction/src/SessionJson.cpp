@@ -52,6 +52,7 @@ json inputsJson(const SessionInputs& in) {
   j["flat"] = in.flat ? fileJson(*in.flat) : json(nullptr);
   j["flat_from_uv"] = in.flatFromUV;
   j["mesh_units"] = in.meshUnits;
+  j["mesh_space"] = in.meshSpace;
   if (in.raw) {
     j["raw"] = json{{"dims", in.raw->dims},
                     {"type", in.raw->type},
@@ -82,6 +83,9 @@ SessionInputs inputsFrom(const json& o) {
   in.meshUnits = needString(o, p, "mesh_units");
   if (in.meshUnits != "physical" && in.meshUnits != "voxel")
     throw SchemaError{"inputs.mesh_units: expected \"physical\" or \"voxel\""};
+  in.meshSpace = o.contains("mesh_space") ? needString(o, p, "mesh_space") : "lps";
+  if (in.meshSpace != "lps" && in.meshSpace != "ras")
+    throw SchemaError{"inputs.mesh_space: expected \"lps\" or \"ras\""};
   need(o, p, "raw");
   if (const json* r = optionalObject(o, p, "raw")) {
     SessionRawVolume raw;

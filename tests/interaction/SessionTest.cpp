@@ -99,6 +99,7 @@ class SessionTest : public ScratchDir {
 };
 
 TEST_F(SessionTest, RoundTripKeepsEverything) {
+  settings.inputs.meshSpace = "ras";
   save(session(), shell);
   for (const char* f : {"session.json", "curved.ply", "ray_lengths.csv"})
     EXPECT_TRUE(fs::exists(session() / f)) << f;
@@ -174,6 +175,15 @@ TEST_F(SessionTest, OlderFilesWithoutTheRenderOptionsLoadWithDefaults) {
   want.render.wireframe = defaults.wireframe;
   want.overlay.clear();
   expectSameSettings(want, old->settings);
+
+  // Sessions from before --mesh-space: LPS.
+  editJson([](json& j) { j["inputs"].erase("mesh_space"); });
+  auto lps = loadSession(session());
+  ASSERT_TRUE(lps.ok()) << lps.error().message();
+  EXPECT_EQ(lps->settings.inputs.meshSpace, "lps");
+  editJson([](json& j) { j["inputs"]["mesh_space"] = "ijk"; });
+  expectRejected(loadSession(session()), "session.json", "inputs.mesh_space");
+  editJson([](json& j) { j["inputs"]["mesh_space"] = "lps"; });
 
   editJson([](json& j) { j["render"]["wireframe"] = 1; });
   expectRejected(loadSession(session()), "session.json",

@@ -31,7 +31,7 @@ bool anyGiven(const CLI::App& cmd, std::initializer_list<const char*> names) {
 
 const std::initializer_list<const char*> kInputOptions = {
     "--demo",         "--volume",           "--curved",    "--flat",
-    "--flat-from-uv", "--mesh-units",       "--dims",      "--type",
+    "--flat-from-uv", "--mesh-units",       "--mesh-space", "--dims", "--type",
     "--spacing",      "--raw-header-bytes", "--big-endian"};
 const std::initializer_list<const char*> kCameraOptions = {
     "--camera", "--fit", "--size",         "--eye",     "--target",

@@ -75,6 +75,7 @@ CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g) {
   return [o, &g, cmd]() -> Result<int> {
     o->inputs.quiet = g.quiet;
     o->inputs.lazyVolume = true;
+    o->inputs.checkPlacement = false;  // reported below, with the overlap
     auto scene = loadScene(o->inputs);
     if (!scene.ok()) return scene.error();
     for (const auto& w : scene->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());

@@ -29,6 +29,12 @@ void addSceneInputOptions(CLI::App& cmd, SceneInputOptions& o) {
       ->check(CLI::IsMember({"physical", "voxel"}))
       ->default_str("physical")
       ->group("Data");
+  cmd.add_option("--mesh-space", o.meshSpace,
+                 "Physical M_curv coordinates in LPS (DICOM, ITK, Slicer's files) or RAS (x and y "
+                 "negated on load)")
+      ->check(CLI::IsMember({"lps", "ras"}))
+      ->default_str("lps")
+      ->group("Data");
   cmd.add_option("--dims", o.dims, "Raw volume: dimensions X,Y,Z")
       ->delimiter(',')
       ->expected(3)
@@ -94,6 +100,16 @@ Result<VolumeLoadOptions> volumeOptions(const SceneInputOptions& o) {
   return vo;
 }
 
+// M_curv as given -> the volume's physical LPS space (--mesh-units,
+// --mesh-space).
+void toVolumeSpace(const SceneInputOptions& o, const Volume& volume,
+                   std::vector<glm::dvec3>& curved) {
+  if (o.meshUnits == "voxel")
+    for (auto& p : curved) p = volume.indexToPhysical(p);
+  else if (o.meshSpace == "ras")
+    for (auto& p : curved) p = glm::dvec3(-p.x, -p.y, p.z);
+}
+
 // No M_flat given: flatten M_curv with ARAP (issue 7), then validate the
 // pair as any other.
 Result<MeshPair> flattenOnLoad(const SceneInputOptions& o, const Volume& volume,
@@ -103,8 +119,7 @@ Result<MeshPair> flattenOnLoad(const SceneInputOptions& o, const Volume& volume,
   MeshPair pair;
   pair.curved = std::move(raw->positions);
   pair.faces = std::move(raw->faces);
-  if (o.meshUnits == "voxel")
-    for (auto& p : pair.curved) p = volume.indexToPhysical(p);
+  toVolumeSpace(o, volume, pair.curved);
   FlattenOptions fo;
   Progress progress("flatten", o.quiet);
   fo.progress = [&](double f) { progress.update(f); };
@@ -175,6 +190,8 @@ Result<LoadedScene> loadSceneData(const SceneInputOptions& o) {
   if (o.curved.empty()) return badInput("--curved", "missing: give the M_curv mesh");
   if (o.volume.empty() && o.meshUnits == "voxel")
     return badInput("--mesh-units", "voxel units need the volume: give --volume");
+  if (o.meshUnits == "voxel" && o.meshSpace == "ras")
+    return badInput("--mesh-space", "applies to physical coordinates, not to --mesh-units voxel");
   if (!o.volume.empty()) {
     auto vo = volumeOptions(o);
     if (!vo.ok()) return vo.error();
@@ -228,10 +245,66 @@ Result<LoadedScene> loadSceneData(const SceneInputOptions& o) {
   auto mesh = loadMeshPair(o.curved, mo, &s.warnings);
   if (!mesh.ok()) return mesh.error();
   s.mesh = std::move(*mesh);
-  if (o.meshUnits == "voxel")
-    for (auto& p : s.mesh.curved) p = s.volume.indexToPhysical(p);
+  toVolumeSpace(o, s.volume, s.mesh.curved);
   s.flatName = o.flat.empty() ? o.curved + " (UVs)" : o.flat;
   return s;
+}
+
+// The share of points inside the volume's extent (voxel boxes, level 0).
+double insideFraction(const LoadedScene& s, const std::vector<glm::dvec3>& pts) {
+  if (pts.empty()) return 1.0;
+  const glm::dvec3 hi = glm::dvec3(sceneDims(s)) - 0.5;
+  std::size_t n = 0;
+  for (const glm::dvec3& p : pts) {
+    const glm::dvec3 i = s.volume.physicalToIndex(p);
+    n += glm::all(glm::greaterThanEqual(i, glm::dvec3(-0.5))) && glm::all(glm::lessThanEqual(i, hi));
+  }
+  return double(n) / double(pts.size());
+}
+
+// M_curv mostly or wholly outside the volume: which flag would place it
+// (RAS written as LPS, or voxel indices read as mm, or the other way).
+Result<void> checkPlacement(const SceneInputOptions& o, LoadedScene& s) {
+  const auto& pts = s.mesh.curved;
+  const double f = insideFraction(s, pts);
+  if (f >= 0.5) return {};
+  struct Alternative {
+    std::string flag;
+    std::vector<glm::dvec3> pts;
+  };
+  std::vector<Alternative> alts;
+  if (o.meshUnits == "physical") {
+    Alternative mirrored{o.meshSpace == "lps" ? "--mesh-space ras" : "--mesh-space lps", pts};
+    for (auto& p : mirrored.pts) p = glm::dvec3(-p.x, -p.y, p.z);
+    alts.push_back(std::move(mirrored));
+    Alternative voxel{"--mesh-units voxel", pts};
+    for (auto& p : voxel.pts)
+      p = s.volume.indexToPhysical(o.meshSpace == "ras" ? glm::dvec3(-p.x, -p.y, p.z) : p);
+    alts.push_back(std::move(voxel));
+  } else {
+    Alternative physical{"--mesh-units physical", pts};
+    for (auto& p : physical.pts) p = s.volume.physicalToIndex(p);
+    alts.push_back(std::move(physical));
+  }
+  std::string hint;
+  double best = f;
+  for (const Alternative& a : alts) {
+    const double g = insideFraction(s, a.pts);
+    if (g >= 0.9 && g > best) {
+      best = g;
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "; with %s %.0f%% would be", a.flag.c_str(), 100.0 * g);
+      hint = buf;
+    }
+  }
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "%.1f%% of M_curv's vertices lie inside the volume", 100.0 * f);
+  if (f <= 0.0)
+    return badInput(s.curvedName, "M_curv lies entirely outside the volume (" + o.volume + ")" +
+                                      (hint.empty() ? " (check --mesh-units and --mesh-space)"
+                                                    : hint));
+  s.warnings.push_back(s.curvedName + ": only " + buf + hint);
+  return {};
 }
 
 }  // namespace
@@ -239,6 +312,7 @@ Result<LoadedScene> loadSceneData(const SceneInputOptions& o) {
 Result<LoadedScene> loadScene(const SceneInputOptions& o) {
   auto s = loadSceneData(o);
   if (!s.ok()) return s.error();
+  if (o.checkPlacement && o.demo.empty() && !o.volume.empty()) TV_TRY(checkPlacement(o, *s));
   if (!o.saveFlat.empty()) TV_TRY(writeMesh(o.saveFlat, s->mesh.flat, s->mesh.faces));
   return s;
 }

@@ -24,6 +24,7 @@ struct SceneInputOptions {
   std::string volume, curved, flat;
   bool flatFromUV = false;
   std::string meshUnits = "physical";
+  std::string meshSpace = "lps";  // physical M_curv in LPS (spec §2) or RAS (x, y negated)
   // Raw volumes.
   std::vector<int> dims;
   std::string type;
@@ -49,6 +50,10 @@ struct SceneInputOptions {
   // A streamed volume is opened as LoadedScene::source, scene.volume holds
   // its level-0 geometry only.
   std::string streaming;
+  // M_curv against the volume's box (after units and space): a warning
+  // below half inside, an error when none is, each naming the flag that
+  // would fix it. check reports the overlap itself and clears this.
+  bool checkPlacement = true;
 };
 
 void addSceneInputOptions(CLI::App& cmd, SceneInputOptions& o);

@@ -7,6 +7,7 @@ Result<interaction::SessionInputs> sessionInputsFrom(const SceneInputOptions& o)
   in.demo = o.demo;
   in.flatFromUV = o.flatFromUV;
   in.meshUnits = o.meshUnits;
+  in.meshSpace = o.meshSpace;
   if (o.demo.empty()) {
     for (auto [name, slot] : {std::pair{&o.volume, &in.volume}, std::pair{&o.curved, &in.curved},
                               std::pair{&o.flat, &in.flat}}) {
@@ -36,6 +37,7 @@ SceneInputOptions sceneInputsFrom(const interaction::SessionInputs& in) {
   if (in.flat) o.flat = in.flat->path;
   o.flatFromUV = in.flatFromUV;
   o.meshUnits = in.meshUnits;
+  o.meshSpace = in.meshSpace;
   if (in.raw) {
     o.dims = in.raw->dims;
     o.type = in.raw->type;

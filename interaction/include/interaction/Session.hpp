@@ -61,6 +61,7 @@ struct SessionInputs {
   std::optional<SessionInputFile> volume, curved, flat;
   bool flatFromUV = false;
   std::string meshUnits = "physical";  // "physical" or "voxel"
+  std::string meshSpace = "lps";       // "lps" or "ras" (physical units: x and y negated on load)
   std::optional<SessionRawVolume> raw;
   bool operator==(const SessionInputs&) const = default;
 };
