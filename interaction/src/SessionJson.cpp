@@ -175,7 +175,10 @@ RenderParams renderFrom(const json& o) {
   r.tfMax = needNumber(o, p, "tf_max");
   r.iso = needNumber(o, p, "iso");
   r.stepVoxels = needNumber(o, p, "step_voxels");
-  if (!(r.stepVoxels > 0.0)) throw SchemaError{"render.step_voxels: must be positive"};
+  // As --step takes it: a step far below a voxel would make the march's
+  // sample count overflow.
+  if (!(r.stepVoxels >= 1e-3 && r.stepVoxels <= 64.0))
+    throw SchemaError{"render.step_voxels: must be within 0.001 .. 64 (as --step)"};
   r.opacityScale = needNumber(o, p, "opacity_scale");
   r.earlyTerminationAlpha = needNumber(o, p, "early_termination_alpha");
   std::int64_t refine = needInt(o, p, "iso_refinement");

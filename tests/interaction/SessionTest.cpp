@@ -185,6 +185,10 @@ TEST_F(SessionTest, OlderFilesWithoutTheRenderOptionsLoadWithDefaults) {
   expectRejected(loadSession(session()), "session.json", "inputs.mesh_space");
   editJson([](json& j) { j["inputs"]["mesh_space"] = "lps"; });
 
+  editJson([](json& j) { j["render"]["step_voxels"] = 1e-9; });
+  expectRejected(loadSession(session()), "session.json", "render.step_voxels");
+  editJson([](json& j) { j["render"]["step_voxels"] = 0.5; });
+
   editJson([](json& j) { j["render"]["wireframe"] = 1; });
   expectRejected(loadSession(session()), "session.json",
                  "render.wireframe: expected true or false");

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -16,6 +17,10 @@ struct GlobalOptions {
 };
 
 using CommandRun = std::function<Result<int>()>;
+
+// An image file a command will write, checked before any work: a .png name
+// (PNG is what is written), in a folder that exists, not a folder itself.
+Result<void> checkPngOutput(const std::string& path, const std::string& option);
 
 CommandRun addRenderCommand(CLI::App& app, const GlobalOptions& g);
 CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g);

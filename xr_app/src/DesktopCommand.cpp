@@ -86,6 +86,9 @@ Result<void> resolveBoth(const ViewOptions& v, const LoadedScene& scene, Desktop
 Result<int> runDesktop(DesktopCliOptions& o, const CLI::App* cmd, const GlobalOptions& g) {
   // No display: say so before loading anything.
   TV_TRY(DesktopWindow::checkDisplay());
+  if (!o.desktop.screenshot.empty()) TV_TRY(checkPngOutput(o.desktop.screenshot, "--screenshot"));
+  if (!o.desktop.screenshotWindow.empty())
+    TV_TRY(checkPngOutput(o.desktop.screenshotWindow, "--screenshot-window"));
   o.inputs.quiet = g.quiet;
   o.inputs.streaming = o.desktop.streaming.mode;
   DesktopScene ds;

@@ -251,6 +251,8 @@ CommandRun addRenderCommand(CLI::App& app, const GlobalOptions& g) {
       return badInput("--ipd", "sets the eye separation of --stereo; add --stereo");
     if (!o->stereo && o->noMultiview)
       return badInput("--no-multiview", "changes how --stereo renders; add --stereo");
+    for (const std::string& path : outputPaths(o->out, o->stereo ? 2 : 1))
+      TV_TRY(checkPngOutput(path, "--out"));
     o->inputs.quiet = g.quiet;
     o->inputs.streaming = o->streaming.mode;
     if (o->streaming.maxWait >= 0 && o->cpu)

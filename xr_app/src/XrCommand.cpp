@@ -122,6 +122,8 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
       return badInput("--eye-size", "expected WxH (1..8192), got '" + o->eyeSize + "'");
     if (!o->mirrorScreenshot.empty() && !o->mirror)
       return badInput("--mirror-screenshot", "needs --mirror");
+    if (!o->mirrorScreenshot.empty())
+      TV_TRY(checkPngOutput(o->mirrorScreenshot, "--mirror-screenshot"));
     auto bindings = loadXrBindings(o->bindings);
     if (!bindings) return bindings.error();
 
