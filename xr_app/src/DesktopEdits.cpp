@@ -195,7 +195,9 @@ void DesktopApp::applyPanel(const PanelActions& a) {
 }
 
 Result<void> DesktopApp::uploadAll() {
-  return renderer_->updateShellVertices(data_.shell, 0, std::uint32_t(data_.shell.vertexCount()));
+  TV_TRY(renderer_->updateShellVertices(data_.shell, 0, std::uint32_t(data_.shell.vertexCount())));
+  // Undo/redo may move vertices: the face normals (fold fallbacks) follow.
+  return renderer_->updateShellFaces(data_.shell, 0, std::uint32_t(data_.shell.mesh.faces.size()));
 }
 
 void DesktopApp::paint(double x0, double y0, double x1, double y1, double dt) {
@@ -228,6 +230,9 @@ void DesktopApp::paint(double x0, double y0, double x1, double y1, double dt) {
     last = region.back();
   }
   auto r = renderer_->updateShellVertices(data_.shell, first, last - first + 1);
+  // Moved vertices change the face normals (fold fallbacks), as XR uploads.
+  if (r.ok() && cs.movedVertices)
+    r = renderer_->updateShellFaces(data_.shell, 0, std::uint32_t(data_.shell.mesh.faces.size()));
   if (!r.ok()) state_.status = r.error().message();
   stroke_.merge(cs);
   dirty_ = true;
