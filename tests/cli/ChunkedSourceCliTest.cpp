@@ -95,9 +95,8 @@ TEST_F(ChunkedSourceCli, StreamedRenderEqualsTheStoreReadWhole) {
     args.push_back((dir / out).string());
     return run(args);
   };
-  for (const char* backend : {"--gpu", "--cpu"}) {
-    std::vector<std::string> b;
-    if (std::string(backend) == "--cpu") b.push_back("--cpu");
+  for (const char* backend : {"--require-gpu", "--cpu"}) {
+    std::vector<std::string> b = {backend};
     auto whole = b, streamed = b;
     whole.insert(whole.end(), {"--streaming", "off"});
     streamed.insert(streamed.end(), {"--streaming", "on"});
@@ -107,7 +106,7 @@ TEST_F(ChunkedSourceCli, StreamedRenderEqualsTheStoreReadWhole) {
     ASSERT_EQ(s.code, 0) << s.err;
     EXPECT_EQ(thinvol::test::slurp(dir / "whole.png"), thinvol::test::slurp(dir / "streamed.png"))
         << backend << "\n" << s.err;
-    if (b.empty() && s.err.find("using the CPU") == std::string::npos) {
+    if (b.front() == "--require-gpu") {
       const auto plan = s.err.find("streaming " + store().string() + ": level 0, ");
       const auto done = s.err.find("bricks resident");
       EXPECT_NE(plan, std::string::npos) << s.err;
@@ -117,12 +116,15 @@ TEST_F(ChunkedSourceCli, StreamedRenderEqualsTheStoreReadWhole) {
     }
   }
   // --max-wait 0 writes what is resident at once (here nothing yet) and says so.
-  auto w = render("waited.png", {"--streaming", "on", "--max-wait", "0"});
+  auto w = render("waited.png", {"--require-gpu", "--streaming", "on", "--max-wait", "0"});
   ASSERT_EQ(w.code, 0) << w.err;
   EXPECT_TRUE(fs::exists(dir / "waited.png"));
-  if (w.err.find("using the CPU") == std::string::npos) {
-    EXPECT_NE(w.err.find("--max-wait passed"), std::string::npos) << w.err;
-  }
+  EXPECT_NE(w.err.find("--max-wait passed"), std::string::npos) << w.err;
+  // --require-gpu: no silent CPU fallback.
+  auto strict = render("strict.png", {"--require-gpu", "--streaming", "on", "--gpu-memory", "1K"});
+  EXPECT_EQ(strict.code, 2) << strict.err;
+  EXPECT_NE(strict.err.find("(--require-gpu)"), std::string::npos) << strict.err;
+  EXPECT_FALSE(fs::exists(dir / "strict.png"));
   // A pool too small for any level's bricks: the CPU reference, with a warning.
   auto tiny = render("tiny.png", {"--streaming", "on", "--gpu-memory", "1K"});
   ASSERT_EQ(tiny.code, 0) << tiny.err;

@@ -185,7 +185,8 @@ TEST_F(Cli, MalformedMeshes) {
 TEST_F(Cli, ContextRenderEqualsCpuReference) {
   fs::path gpu = dir / "context_gpu.png", cpu = dir / "context_cpu.png";
   RunResult r =
-      run({"render", "--demo", "dome", "--context", "--size", "64x48", "-o", gpu.string()});
+      run({"render", "--require-gpu", "--demo", "dome", "--context", "--size", "64x48", "-o",
+           gpu.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   r = run(
       {"render", "--cpu", "--demo", "dome", "--context", "--size", "64x48", "-o", cpu.string()});

@@ -25,7 +25,7 @@ TEST_F(MarchOptionsCli, MisappliedOptionsAreOneErrorLine) {
 TEST_F(MarchOptionsCli, NoEssWritesTheSamePicture) {
   const std::vector<std::string> common = {
       "render", "--demo", "dome", "--fit",           "--size",
-      "64",     "--mode", "dvr",  "--preintegrated", "--constant-thickness"};
+      "64",     "--mode", "dvr",  "--preintegrated", "--constant-thickness", "--require-gpu"};
   auto withOut = [&](std::vector<std::string> args, const std::string& name) {
     args.push_back("--out");
     args.push_back((dir / name).string());
@@ -51,12 +51,12 @@ TEST_F(MarchOptionsCli, StereoPreintegratedPairEqualsTheCpuPair) {
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   };
-  RunResult r = run(with({"-o", (dir / "gpu.png").string()}));
+  RunResult r = run(with({"--require-gpu", "-o", (dir / "gpu.png").string()}));
   ASSERT_EQ(r.code, 0) << r.err;
   r = run(with({"--cpu", "-o", (dir / "cpu.png").string()}));
   ASSERT_EQ(r.code, 0) << r.err;
-  r = run({"render", "--demo", "dome", "--size", "64x48", "--mode", "dvr", "--stereo", "-o",
-           (dir / "post.png").string()});
+  r = run({"render", "--require-gpu", "--demo", "dome", "--size", "64x48", "--mode", "dvr",
+           "--stereo", "-o", (dir / "post.png").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* eye : {"left", "right"}) {
     auto g = readPngRGBA(dir / ("gpu_" + std::string(eye) + ".png"));

@@ -15,16 +15,17 @@ using StereoCli = CliFixture;
 TEST_F(StereoCli, StereoWritesBothEyesEqualToTheCpuPair) {
   const std::vector<std::string> common = {"render", "--demo",   "dome",  "--size",
                                            "64x48",  "--stereo", "--ipd", "12"};
+  const std::vector<std::string> gpu = {"--require-gpu"};
   auto with = [&](std::vector<std::string> extra) {
     std::vector<std::string> a = common;
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   };
-  RunResult r = run(with({"-o", (dir / "gpu.png").string()}));
+  RunResult r = run(with({gpu[0], "-o", (dir / "gpu.png").string()}));
   ASSERT_EQ(r.code, 0) << r.err;
   r = run(with({"--cpu", "-o", (dir / "cpu").string()}));
   ASSERT_EQ(r.code, 0) << r.err;
-  r = run(with({"--no-multiview", "-o", (dir / "twopass.png").string()}));
+  r = run(with({gpu[0], "--no-multiview", "-o", (dir / "twopass.png").string()}));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_FALSE(fs::exists(dir / "gpu.png"));
   for (const char* eye : {"left", "right"}) {

@@ -32,6 +32,7 @@ struct RenderOptions {
   bool stereo = false;
   double ipd = 63.0;  // mm, as the scene
   bool noMultiview = false;
+  bool requireGpu = false;
 };
 
 struct Backend {
@@ -40,6 +41,7 @@ struct Backend {
   bool multiview = true;  // --no-multiview: a stereo pair as one render pass per eye
   StreamingOptions streaming;
   std::uint64_t maxMemory = 0;  // the CPU's budget for a streamed volume's box
+  bool requireGpu = false;      // --require-gpu: no CPU fallback
 };
 
 using Images = std::vector<ImageRGBA>;
@@ -107,6 +109,7 @@ Result<std::optional<Images>> renderGpu(const LoadedScene& scene, const Shell& s
   auto renderer = gpu::Renderer::create(ro);
   auto fallBack = [&](const Error& e) -> Result<std::optional<Images>> {
     if (e.code != ErrorCode::Unsupported) return e;  // a wrong --device is the user's error
+    if (backend.requireGpu) return Error{ErrorCode::BadInput, e.where, e.what + " (--require-gpu)"};
     if (!g.quiet)
       std::fprintf(stderr, "warning: %s; using the CPU reference renderer (--cpu)\n",
                    e.message().c_str());
@@ -244,6 +247,9 @@ CommandRun addRenderCommand(CLI::App& app, const GlobalOptions& g) {
                   "vector, parallel axes")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_flag("--require-gpu", o->requireGpu,
+                "Fail instead of falling back to the CPU reference when the GPU cannot render "
+                "(tests, benchmarks)");
   cmd->add_flag("--no-multiview", o->noMultiview,
                 "Stereo on the GPU: one render pass per eye instead of multiview (to compare)");
   return [o, &g, cmd]() -> Result<int> {
@@ -251,6 +257,7 @@ CommandRun addRenderCommand(CLI::App& app, const GlobalOptions& g) {
       return badInput("--ipd", "sets the eye separation of --stereo; add --stereo");
     if (!o->stereo && o->noMultiview)
       return badInput("--no-multiview", "changes how --stereo renders; add --stereo");
+    if (o->cpu && o->requireGpu) return badInput("--require-gpu", "contradicts --cpu");
     for (const std::string& path : outputPaths(o->out, o->stereo ? 2 : 1))
       TV_TRY(checkPngOutput(path, "--out"));
     o->inputs.quiet = g.quiet;
@@ -266,7 +273,8 @@ CommandRun addRenderCommand(CLI::App& app, const GlobalOptions& g) {
     std::uint64_t maxMemory = defaultMemoryBudget();
     if (!o->inputs.maxMemory.empty()) maxMemory = parseByteSize(o->inputs.maxMemory).value_or(0);
     return renderToFile(*scene, *view, o->out, o->threads, o->timing, o->opaque, g,
-                        Backend{o->cpu, o->device, !o->noMultiview, o->streaming, maxMemory},
+                        Backend{o->cpu, o->device, !o->noMultiview, o->streaming, maxMemory,
+                                o->requireGpu},
                         o->stereo ? std::optional<double>(o->ipd) : std::nullopt);
   };
 }
