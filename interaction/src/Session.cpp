@@ -231,6 +231,14 @@ std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t h) {
 }
 
 Result<SessionInputFile> describeInputFile(const fs::path& path) {
+  // A remote store (http(s) URL): kept by its URL alone; published scans do
+  // not change, and a check would cost a request per input.
+  const std::string text = path.string();
+  if (text.rfind("http://", 0) == 0 || text.rfind("https://", 0) == 0) {
+    SessionInputFile f;
+    f.path = text;
+    return f;
+  }
   std::error_code ec;
   fs::path abs = fs::absolute(path, ec).lexically_normal();
   if (ec) abs = path;

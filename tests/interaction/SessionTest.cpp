@@ -342,6 +342,27 @@ TEST_F(SessionTest, ChangedInputsAreRefused) {
   expectRejected(loadSession(session()), "session.json", "is missing");
 }
 
+TEST_F(SessionTest, RemoteStoresAreKeptByTheirUrl) {
+  auto f = interaction::describeInputFile("https://example.org/scans/scroll1.zarr");
+  ASSERT_TRUE(f.ok()) << f.error().message();
+  EXPECT_EQ(f->path, "https://example.org/scans/scroll1.zarr");
+  EXPECT_EQ(f->size, 0u);
+  const interaction::SessionInputs before = settings.inputs;
+  settings.inputs.demo.clear();
+  settings.inputs.volume = *f;
+  if (!settings.inputs.curved) {
+    const fs::path curved = dir / "curved.obj";
+    std::ofstream(curved) << "v 0 0 0\n";
+    settings.inputs.curved = *interaction::describeInputFile(curved);
+  }
+  save(session(), shell);
+  auto data = loadSession(session());
+  ASSERT_TRUE(data.ok()) << data.error().message();
+  ASSERT_TRUE(data->settings.inputs.volume.has_value());
+  EXPECT_EQ(data->settings.inputs.volume->path, f->path);
+  settings.inputs = before;
+}
+
 TEST_F(SessionTest, FolderInputsTrackTheirFiles) {
   fs::create_directories(dir / "slices");
   spit(dir / "slices" / "a.tif", "aaaa");

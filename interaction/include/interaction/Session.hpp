@@ -41,6 +41,8 @@ struct SessionInputFile {
 };
 
 // Stats path now (absolute path, size, mtime); an Io error if it is missing.
+// An http(s) URL is kept as it is (size and mtime 0): remote stores are
+// taken as unchanging.
 Result<SessionInputFile> describeInputFile(const std::filesystem::path& path);
 
 // Raw-volume options needed to read the volume again.
