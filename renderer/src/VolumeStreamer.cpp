@@ -206,7 +206,8 @@ Result<void> VolumeStreamer::setRegion(const StreamRegion& region) {
   return {};
 }
 
-Result<bool> VolumeStreamer::pump() {
+Result<bool> VolumeStreamer::pump(double budgetScale) {
+  budgetScale = std::max(budgetScale, 1e-6);
   if (failed_) {
     if (reportedFailure_) return false;
     reportedFailure_ = true;
@@ -229,6 +230,12 @@ Result<bool> VolumeStreamer::pump() {
   std::unordered_set<ChunkKey, ChunkKeyHash> requested;
   std::uint64_t requestBytes = 0, builtBytes = 0;
   bool budgetLeft = true;
+  const auto start = Clock::now();
+  auto overTime = [&] {
+    return options_.buildSecondsPerPump > 0.0 &&
+           std::chrono::duration<double>(Clock::now() - start).count() >
+               options_.buildSecondsPerPump * budgetScale;
+  };
   for (const Wanted& w : wanted_) {
     const BrickId& id = w.id;
     if (pv.resident(id)) continue;
@@ -239,7 +246,9 @@ Result<bool> VolumeStreamer::pump() {
         if (!b->uniform) builtBytes += slot;
         built.push_back(std::move(*b));
         // The coarsest level is never held to the budget (it is pinned).
-        budgetLeft = id.level == coarsest || builtBytes < options_.uploadBytesPerPump;
+        budgetLeft = id.level == coarsest ||
+                     (double(builtBytes) < double(options_.uploadBytesPerPump) * budgetScale &&
+                      !overTime());
         continue;
       }
     }

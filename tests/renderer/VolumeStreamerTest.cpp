@@ -235,6 +235,32 @@ TEST_F(VolumeStreamerTest, GrownRegionStreamsTheNewBricks) {
   EXPECT_EQ(maxChannelDiff(thin(cam, p), ref), 0.0);
 }
 
+// A frame loop's pump stops building once its time is spent: with a budget
+// below one brick's build, each pump uploads one fine brick (the coarsest
+// level is not held to it).
+TEST_F(VolumeStreamerTest, PumpStopsAtItsTimeBudget) {
+  const Phantom& ph = cachedPhantom("scroll");
+  Shell shell = Shell::build(strip(ph.mesh, 0.2), ph.meta.front, ph.meta.back);
+  const RenderParams p = phantomParams(ph, RenderMode::Dvr);
+  PyramidSource src(ph.volume, 3, 16);
+  StreamerOptions o = options(ph.volume, 16, 64 << 20, 64 << 20);
+  o.buildSecondsPerPump = 1e-9;
+  auto s = VolumeStreamer::create(*renderer_, src, region(shell, p), o);
+  ASSERT_TRUE(s.ok()) << s.error().message();
+  // Everything read first, so that only the budget limits a pump.
+  for (int i = 0; i < 200 && !(*s)->progress().complete(); ++i) {
+    const std::uint64_t before = (*s)->progress().resident;
+    const bool coarseDone = (*s)->progress().coarseResident == (*s)->progress().coarseWanted;
+    ASSERT_TRUE((*s)->pump().ok());
+    (*s)->cache().waitIdle(5.0);
+    const std::uint64_t after = (*s)->progress().resident;
+    if (coarseDone) {
+      EXPECT_LE(after - before, 1u) << "pump " << i;
+    }
+  }
+  EXPECT_TRUE((*s)->progress().complete());
+}
+
 // setViews: the chunks of what a zoomed-in view sees are read first.
 TEST_F(VolumeStreamerTest, ChunksInTheViewAreReadFirst) {
   const Phantom& ph = cachedPhantom("scroll");

@@ -72,7 +72,7 @@ Result<void> DesktopApp::init() {
   if (data_.scene.source) {
     auto so = streamerOptions(options_.streaming, data_.scene);
     if (!so) return so.error();
-    so->uploadBytesPerPump = kInteractiveUploadBytes;
+    *so = interactiveOptions(*so);
     auto s = gpu::VolumeStreamer::create(*renderer_, *data_.scene.source,
                                          interactiveRegion(data_.shell, data_.context.params), *so);
     if (!s) return s.error();
@@ -180,7 +180,7 @@ void DesktopApp::pumpStream() {
     viewsCamera_ = cam;
     viewsAt_ = now;
   }
-  auto changed = streamer_->pump();
+  auto changed = streamer_->pump(interactiveBudgetScale(lastFrameWallMs_));
   if (!changed)
     state_.status = changed.error().message();
   else if (*changed)
@@ -270,8 +270,19 @@ Result<bool> DesktopApp::frame(bool readBack) {
   double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   frameMs_ = frames_ == 1 ? ms : 0.9 * frameMs_ + 0.1 * ms;
+  // The pump's budget follows the rendering frames (not the first, which
+  // compiles the pipelines, nor the cheap reused ones).
+  if (*rendered && frames_ > 1) lastFrameWallMs_ = ms;
   auto& times = *rendered ? renderFrameTimes_ : frameTimes_;
   if (times.size() < 100000) times.push_back(ms);  // bounded for long sessions
+  if (streamer_) {
+    // (The first frame compiles the pipelines: not a refining frame.)
+    if (!streamer_->progress().complete()) {
+      if (frames_ > 1) refiningFrameMax_ = std::max(refiningFrameMax_, ms);
+    }
+    else if (*rendered && residentRenderTimes_.size() < 100000)
+      residentRenderTimes_.push_back(ms);
+  }
   return true;
 }
 

@@ -128,8 +128,13 @@ class DesktopApp {
   bool dirty_ = true;  // something the view shows changed: no idle wait until it is drawn
   std::size_t renders_ = 0, frames_ = 0;
   double gpuMs_ = -1.0, frameMs_ = 0.0;
+  double lastFrameWallMs_ = 0.0;  // the last rendering frame's (the pump's budget)
   std::optional<std::chrono::steady_clock::time_point> lastFrame_;  // paint time steps
   std::vector<double> frameTimes_, renderFrameTimes_;               // ms, for --dump-state medians
+  // A streamed volume: the largest frame while bricks were missing, and the
+  // rendering frames once every brick was resident (ms).
+  double refiningFrameMax_ = 0.0;
+  std::vector<double> residentRenderTimes_;
 
   // Edits.
   std::unique_ptr<interaction::BrushIndex> index_;

@@ -383,6 +383,11 @@ Result<void> DesktopApp::writeDump(const std::string& path) const {
       {"gpu_ms_last", gpuMs_},
       {"validation_warnings", inst.warningCount()},
       {"streaming", streamer_ ? streamJson(streamer_->progress()) : nlohmann::json()},
+      // Whole frames (ms): the largest while bricks were missing (after the
+      // first, which compiles the pipelines), the median of those that
+      // rendered once all were resident (-1: none).
+      {"streaming_refining_frame_ms_max", streamer_ ? refiningFrameMax_ : -1.0},
+      {"streaming_resident_render_frame_ms_median", median(residentRenderTimes_)},
       {"validation_errors", inst.errorCount()},
   };
   std::ofstream f(path);

@@ -1,5 +1,6 @@
 #include "Streaming.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 #include "scene/VolumeIO.hpp"
@@ -68,6 +69,16 @@ gpu::StreamRegion interactiveRegion(const Shell& shell, const RenderParams& clas
   r.params.gradients = true;
   r.box = classical.crop;
   return r;
+}
+
+gpu::StreamerOptions interactiveOptions(gpu::StreamerOptions o) {
+  o.uploadBytesPerPump = kInteractiveUploadBytes;
+  o.buildSecondsPerPump = kInteractiveBuildSeconds;
+  return o;
+}
+
+double interactiveBudgetScale(double lastFrameMs) {
+  return std::max(1.0, 0.25 * lastFrameMs * 1e-3 / kInteractiveBuildSeconds);
 }
 
 std::string streamStatus(const gpu::StreamProgress& p) {

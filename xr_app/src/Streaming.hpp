@@ -35,8 +35,16 @@ gpu::StreamRegion streamRegion(const Shell& shell, const RenderParams& params, b
 // Desktop and XR: the region for every mode and the classical view's crop
 // box (gradients always: switching modes streams nothing new).
 gpu::StreamRegion interactiveRegion(const Shell& shell, const RenderParams& classical);
-// Voxel bytes a frame of the desktop or XR builds and uploads at most.
+// Voxel bytes a frame of the desktop or XR builds and uploads at most, and
+// the time it spends building them (then the frame goes on).
 constexpr VkDeviceSize kInteractiveUploadBytes = VkDeviceSize(16) << 20;
+constexpr double kInteractiveBuildSeconds = 0.004;
+// The streamer's settings for a frame loop (desktop, XR).
+gpu::StreamerOptions interactiveOptions(gpu::StreamerOptions o);
+// A frame loop's pump budget scale: a quarter of the last frame's time for
+// building bricks, at least kInteractiveBuildSeconds (slow frames, e.g. on
+// a CPU rasteriser, then take many bricks each instead of a few).
+double interactiveBudgetScale(double lastFrameMs);
 // "volume 73% resident (1234 of 1690 bricks), 45.2 MB/s, 120 chunks pending".
 std::string streamStatus(const gpu::StreamProgress& p);
 nlohmann::json streamJson(const gpu::StreamProgress& p);

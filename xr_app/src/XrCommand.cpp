@@ -199,7 +199,7 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     if (scene.source) {
       auto so = streamerOptions(o->streaming, scene);
       if (!so) return so.error();
-      so->uploadBytesPerPump = kInteractiveUploadBytes;
+      *so = interactiveOptions(*so);
       auto s = gpu::VolumeStreamer::create(**renderer, *scene.source,
                                            interactiveRegion(*shell, view->params), *so);
       if (!s) return s.error();
@@ -317,7 +317,8 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
           if (auto r = streamer->setRegion(interactiveRegion(*shell, view->params)); !r)
             tabletControl->setStreaming(r.error().message());
         }
-        if (auto r = streamer->pump(); !r) streamError = r.error();
+        if (auto r = streamer->pump(interactiveBudgetScale(loop.lastFrameMs())); !r)
+          streamError = r.error();
         tabletControl->setStreaming(streamStatus(streamer->progress()));
       }
       room->append(layers);

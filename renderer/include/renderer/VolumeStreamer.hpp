@@ -52,6 +52,9 @@ struct StreamerOptions {
   int loaderThreads = 2;            // chunk readers (each reads a batch at a time)
   VkDeviceSize gpuMemory = 0;       // the pool's limit (0: RendererOptions::gpuMemory)
   VkDeviceSize uploadBytesPerPump = VkDeviceSize(64) << 20;  // voxel bytes one pump() builds
+  // And the time one pump() spends building bricks (> 0: it stops after the
+  // brick that passes it; the coarsest level is not held to either limit).
+  double buildSecondsPerPump = 0.0;
   // The data's value range (pre-integration tables), e.g. the coarsest
   // level's.
   double valueMin = 0.0, valueMax = 1.0;
@@ -107,8 +110,10 @@ class VolumeStreamer {
   // Builds and uploads bricks whose chunks are resident (no I/O, within
   // uploadBytesPerPump) and renews the requests. True when something was
   // uploaded (the next frame must render). A loader's error ends streaming:
-  // it is returned once, then pump() does nothing.
-  Result<bool> pump();
+  // it is returned once, then pump() does nothing. budgetScale multiplies
+  // both per-pump limits (a frame loop whose frames take long may build
+  // more in each).
+  Result<bool> pump(double budgetScale = 1.0);
   // Pumps until every wanted brick is resident or timeoutSeconds passed
   // (< 0: no limit); onProgress after each pump. True when complete.
   Result<bool> waitComplete(double timeoutSeconds,
