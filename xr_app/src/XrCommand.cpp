@@ -210,6 +210,8 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     }
     std::atomic<bool> regionDirty{false};
     auto lastRegion = std::chrono::steady_clock::now();
+    auto lastViews = lastRegion - std::chrono::hours(1);  // the first frame orders them
+    constexpr std::size_t kXrViewTierFaces = 200000;
     TV_TRY((*renderer)->setShell(*shell));
     XrProgram& xrp = **program;
     xrp.createSession(**renderer);
@@ -316,6 +318,15 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
           std::lock_guard<std::mutex> lock(shellMutex);
           if (auto r = streamer->setRegion(interactiveRegion(*shell, view->params)); !r)
             tabletControl->setStreaming(r.error().message());
+        }
+        // What the eyes see is read first: renewed every 2 s while bricks
+        // are missing, for shells small enough that it costs no frame
+        // (setViews is linear in the faces).
+        if (shell->mesh.faces.size() <= kXrViewTierFaces && !loop.eyeCameras().empty() &&
+            now - lastViews > std::chrono::seconds(2) && !streamer->progress().complete()) {
+          lastViews = now;
+          std::lock_guard<std::mutex> lock(shellMutex);
+          streamer->setViews(loop.eyeCameras(), false);
         }
         if (auto r = streamer->pump(interactiveBudgetScale(loop.lastFrameMs())); !r)
           streamError = r.error();

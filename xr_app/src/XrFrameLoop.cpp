@@ -275,6 +275,7 @@ Result<void> XrFrameLoop::renderFrame(const XrFrameState& fs, const XrInputState
                          VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, true});  // TRANSFER_DST usage
     }
     auto rendered = renderer_.renderFrame(frame, outputs);
+    eyeCameras_ = frame.views;
     std::vector<ImageRGBA> captured;
     if (rendered && capture)
       for (std::uint32_t e = 0; e < n; ++e)

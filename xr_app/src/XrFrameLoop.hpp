@@ -80,6 +80,9 @@ class XrFrameLoop {
   void setMiniatureCrop(std::optional<Box> crop) { miniatureCrop_ = std::move(crop); }
   // The last whole frame's wall time (ms; 0 before the second frame).
   double lastFrameMs() const { return lastFrameMs_; }
+  // The eyes' cameras of the last rendered frame (M_flat's frame), empty
+  // before the first.
+  const std::vector<Camera>& eyeCameras() const { return eyeCameras_; }
   // The last rendered frame's GPU time (ms, timestamps; -1 before one).
   double lastGpuMs() const { return lastGpuMs_; }
   // The mean of this frame's eye positions in LOCAL (for billboards).
@@ -119,6 +122,7 @@ class XrFrameLoop {
   std::optional<gpu::Miniature> lastMiniature_;  // the last rendered frame's, for --capture
   glm::dvec3 head_{0.0};
   double lastFrameMs_ = 0.0;
+  std::vector<Camera> eyeCameras_;
   double lastGpuMs_ = -1.0;
   bool paintingReported_ = false;  // "xr: painting" said for this stroke
   XrEyeUpload upload_;             // the --capture read-back
