@@ -24,6 +24,11 @@ bool clipToVolume(Segment s, inout float t0, inout float t1) {
   return t1 > t0;
 }
 
+// Non-finite samples are missing data (docs/formats.md): transparent in
+// dvr, ignored by mip, below the iso value. Tested on the bits, which no
+// compiler may fold away as it may `v != v`.
+bool finiteValue(float v) { return (floatBitsToUint(v) & 0x7f800000u) != 0x7f800000u; }
+
 float tfRamp(float value) {
   float w = P.tf.y > P.tf.x ? P.tf.y - P.tf.x : 1e-30;
   return clamp((value - P.tf.x) / w, 0.0, 1.0);
@@ -33,7 +38,7 @@ float sampleAt(Segment s, float t) { return sampleIndex(s.anchorIdx + t * s.dirI
 
 float headlight(vec3 n, vec3 dir) {
   float l = length(n);
-  float d = l > 0.0 ? abs(dot(n / l, dir)) : 1.0;
+  float d = finiteValue(l) && l > 0.0 ? abs(dot(n / l, dir)) : 1.0;
   return 0.2 + 0.8 * d;
 }
 
@@ -90,7 +95,9 @@ vec4 marchSegment(Segment s, float t0, float t1) {
           continue;
         }
       }
-      float v = tfRamp(sampleAt(s, tk));
+      float value = sampleAt(s, tk);
+      if (!finiteValue(value)) continue;
+      float v = tfRamp(value);
       float alpha0 = min(1.0, v * P.tf.w);
       if (alpha0 <= 0.0) continue;
       float alpha = 1.0 - pow(1.0 - alpha0, exponent);
@@ -113,7 +120,8 @@ vec4 marchSegment(Segment s, float t0, float t1) {
           continue;
         }
       }
-      vmax = max(vmax, sampleAt(s, tk));
+      float value = sampleAt(s, tk);
+      if (finiteValue(value)) vmax = max(vmax, value);
     }
     float v = tfRamp(vmax);
     return vec4(v);
@@ -134,7 +142,8 @@ vec4 marchSegment(Segment s, float t0, float t1) {
         continue;
       }
     }
-    if (sampleAt(s, t) < P.tf.z) {
+    float value = sampleAt(s, t);
+    if (!finiteValue(value) || value < P.tf.z) {
       prevT = t;
       continue;
     }
@@ -142,7 +151,8 @@ vec4 marchSegment(Segment s, float t0, float t1) {
     if (k > 0) {
       for (int i = 0; i < P.mode.y; ++i) {
         float mid = 0.5 * (lo + hi);
-        if (sampleAt(s, mid) >= P.tf.z)
+        float m = sampleAt(s, mid);
+        if (finiteValue(m) && m >= P.tf.z)
           hi = mid;
         else
           lo = mid;

@@ -103,9 +103,9 @@ float samplePaged(vec3 idx) {
          P.dims.w;
 }
 
-// At the end of a fragment: counts it in the frame's feedback.
+// At the end of a fragment: counts it in the frame's feedback (skipping
+// for either volume kind, the fallback for paged ones).
 void pagedFeedback() {
-  if (!kPaged) return;
-  if (gFellBack) atomicAdd(fallbackPixels, 1u);
+  if (kPaged && gFellBack) atomicAdd(fallbackPixels, 1u);
   if (gSkipped) atomicAdd(skippingPixels, 1u);
 }

@@ -1,16 +1,15 @@
 // Pre-integrated dvr (RenderParams::preintegrated): the table of
-// scene/include/scene/Preintegration.hpp (binding 9, float), looked up
-// bilinearly per step from the values at its two ends, with the same step
-// correction and the same rule for steps below the window as
-// PreintegrationTable::lookup; marched as marchSegment does in
+// scene/include/scene/Preintegration.hpp (binding 9, float) over the
+// transfer function's window, looked up bilinearly per step from the values
+// at its two ends, split at the window's ends, with the same step correction
+// and the same rules as PreintegrationTable::lookup; marched as marchSegment does in
 // scene/src/RayMarch.cpp. Needs march.glsl and skipping.glsl.
 layout(set = 0, binding = 9, std430) readonly buffer PreintegrationTable {
   vec4 preintTable[];  // [back * size + front]: premultiplied rgb, alpha for one step of h
 };
 
-vec4 preintLookup(float front, float back, float dt) {
-  // Both ends at or below the window start: the whole step is transparent.
-  if (P.tf.w <= 0.0 || (front <= P.tf.x && back <= P.tf.x)) return vec4(0.0);
+// One piece with both ends inside the table's range [vMin, vMax].
+vec4 preintInside(float front, float back, float dt) {
   int size = int(P.ext.preint.z);
   float hi = float(size - 1);
   float uf = (front - P.ext.preint.x) * P.ext.preint.y;
@@ -25,6 +24,40 @@ vec4 preintLookup(float front, float back, float dt) {
   if (!(e.a > 0.0)) return vec4(0.0);
   float alpha = e.a >= 1.0 ? 1.0 : 1.0 - pow(1.0 - e.a, dt / P.ext.preint.w);
   return vec4(e.rgb * (alpha / e.a), alpha);
+}
+
+// A step split where its value crosses the window's ends, each piece with
+// its ends clamped into the table's range (PreintegrationTable::lookup).
+vec4 preintLookup(float front, float back, float dt) {
+  // Missing (non-finite) ends, or both ends at or below the window start:
+  // the whole step is transparent.
+  if (P.tf.w <= 0.0 || !finiteValue(front) || !finiteValue(back)) return vec4(0.0);
+  float lo = P.ext.preint.x;
+  float hi = P.tf.y > P.tf.x ? P.tf.y : lo + (P.ext.preint.z - 1.0) / P.ext.preint.y;
+  if (front <= lo && back <= lo) return vec4(0.0);
+  if (min(front, back) >= lo && max(front, back) <= hi) return preintInside(front, back, dt);
+  float dv = back - front;
+  float cut[4] = float[4](0.0, 1.0, 1.0, 1.0);
+  int n = 1;
+  float ua = (lo - front) / dv, ub = (hi - front) / dv;
+  if (ua > 0.0 && ua < 1.0) cut[n++] = ua;
+  if (ub > 0.0 && ub < 1.0) cut[n++] = ub;
+  if (n == 3 && cut[1] > cut[2]) {
+    float t = cut[1];
+    cut[1] = cut[2];
+    cut[2] = t;
+  }
+  cut[n++] = 1.0;
+  vec4 sum = vec4(0.0);
+  for (int i = 0; i + 1 < n; ++i) {
+    float len = (cut[i + 1] - cut[i]) * dt;
+    if (!(len > 0.0)) continue;
+    float va = clamp(front + cut[i] * dv, lo, hi), vb = clamp(front + cut[i + 1] * dv, lo, hi);
+    if (va <= lo && vb <= lo) continue;
+    vec4 e = preintInside(va, vb, len);
+    sum += (1.0 - sum.a) * e;
+  }
+  return sum;
 }
 
 // The n step midpoints (post-classification's samples) and the two segment

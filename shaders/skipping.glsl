@@ -83,5 +83,7 @@ int nextOutside(Segment s, float t, int k, float t0, float dt, float offset) {
       tExit = min(tExit, t + (float(b[a]) * size - 0.5 - idx[a]) / d);
   }
   float x = min((tExit - t0) / dt - offset, 1.0e9);
-  return max(k + 1, int(ceil(x)));
+  int kn = max(k + 1, int(ceil(x)));
+  if (kn > k + 1) gSkipped = true;
+  return kn;
 }

@@ -86,6 +86,22 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+std::optional<double> gpuRatio(double a, double b) {
+  if (!(a > 0.0 && b > 0.0)) return std::nullopt;
+  return a / b;
+}
+
+std::string putGpuRatio(nlohmann::json& out, const char* name, std::optional<double> ratio) {
+  if (!ratio) {
+    out["ratios_not_measured"][name] = "the device reports no GPU timestamps";
+    return "not measured (no GPU timestamps)";
+  }
+  out["ratios"][name] = *ratio;
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3f", *ratio);
+  return text;
+}
+
 Result<Timing> timeRender(gpu::Renderer& renderer, const GpuRender& render, int warmup,
                           int repeats) {
   CHECK(repeats > 0);

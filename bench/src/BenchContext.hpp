@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -57,9 +58,16 @@ struct BenchContext {
 // A render repeated after a warm-up: medians of the GPU timestamp time and of
 // the wall time of the whole call (upload of uniforms, submit, wait, readback).
 struct Timing {
-  double gpuMs = -1.0, frameMs = -1.0;
+  double gpuMs = -1.0, frameMs = -1.0;  // -1: not measured (gpuMs: no GPU timestamps)
   ImageRGBA image;  // of the last run
 };
+
+// a / b of two GPU times, or nothing when either was not measured (a device
+// without timestamps reports -1; -1 / -1 is no speed ratio of 1).
+std::optional<double> gpuRatio(double a, double b);
+// out["ratios"][name] = the ratio, or out["ratios_not_measured"][name] says
+// why not; the ratio as text for the log ("not measured" without one).
+std::string putGpuRatio(nlohmann::json& out, const char* name, std::optional<double> ratio);
 using GpuRender = std::function<Result<ImageRGBA>(gpu::GpuRenderStats*)>;
 // The renderer's last frame is forgotten before each render (it would reuse
 // an unchanged frame's image instead of rendering it).

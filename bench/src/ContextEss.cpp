@@ -31,21 +31,22 @@ Result<void> runContextEss(BenchContext& ctx, nlohmann::json& out) {
       ctx.sizes.warmup, ctx.sizes.repeats);
   if (!pair) return pair.error();
   const Timing t[2] = {std::move(pair->first), std::move(pair->second)};
-  double ratio = t[0].gpuMs / t[1].gpuMs;
+  const std::optional<double> ratio = gpuRatio(t[0].gpuMs, t[1].gpuMs);
   out["ess_context_detail"] = {{"off_gpu_ms", t[0].gpuMs},
                                {"on_gpu_ms", t[1].gpuMs},
                                {"off_frame_ms", t[0].frameMs},
                                {"on_frame_ms", t[1].frameMs},
-                               {"ratio", ratio},
+                               {"ratio", ratio ? nlohmann::json(*ratio) : nlohmann::json()},
                                {"image_rmse", compareImages(t[0].image, t[1].image).rmse},
                                {"width", cam.width},
                                {"height", cam.height}};
   // Skipping that changed the picture would not be a speed-up of the same render.
+  std::string text = "not taken: skipping changed the picture";
   if (out["ess_context_detail"]["image_rmse"].get<double>() <= 1e-3)
-    out["ratios"]["ess_speedup_context"] = ratio;
-  char line[160];
-  std::snprintf(line, sizeof line, "ess_speedup_context: off %.2f ms, on %.2f ms, ratio %.3f",
-                t[0].gpuMs, t[1].gpuMs, ratio);
+    text = putGpuRatio(out, "ess_speedup_context", ratio);
+  char line[200];
+  std::snprintf(line, sizeof line, "ess_speedup_context: off %.2f ms, on %.2f ms, ratio %s",
+                t[0].gpuMs, t[1].gpuMs, text.c_str());
   ctx.log(line);
   return {};
 }

@@ -58,7 +58,7 @@ Result<void> runPlainRatio(BenchContext& ctx, nlohmann::json& out) {
         const Timing& thin = pair->first;
         const Timing& plain = pair->second;
         double rmse = compareImages(thin.image, plain.image).rmse;
-        double ratio = thin.gpuMs / plain.gpuMs;
+        const std::optional<double> ratio = gpuRatio(thin.gpuMs, plain.gpuMs);
         std::string m(toString(mode));
         const double samples = 2.0 * half / step;
         detail.push_back({{"mode", m},
@@ -68,18 +68,22 @@ Result<void> runPlainRatio(BenchContext& ctx, nlohmann::json& out) {
                           {"plain_gpu_ms", plain.gpuMs},
                           {"thin_frame_ms", thin.frameMs},
                           {"plain_frame_ms", plain.frameMs},
-                          {"ratio", ratio},
+                          {"ratio", ratio ? nlohmann::json(*ratio) : nlohmann::json()},
                           {"image_rmse", rmse},
                           {"width", thinCam.width},
                           {"height", thinCam.height}});
-        char line[200];
+        nlohmann::json scratch;
+        const std::string text =
+            mode == RenderMode::Dvr && cells == 32 && step == 0.125
+                ? putGpuRatio(out, "thin_over_plain", ratio)
+                : putGpuRatio(scratch, "thin_over_plain", ratio);
+        char line[240];
         std::snprintf(line, sizeof line,
                       "thin_over_plain %s, %zu faces, %g samples: thin %.2f ms, plain %.2f ms, "
-                      "ratio %.3f",
-                      m.c_str(), shell.mesh.faces.size(), samples, thin.gpuMs, plain.gpuMs, ratio);
+                      "ratio %s",
+                      m.c_str(), shell.mesh.faces.size(), samples, thin.gpuMs, plain.gpuMs,
+                      text.c_str());
         ctx.log(line);
-        if (mode == RenderMode::Dvr && cells == 32 && step == 0.125)
-          out["ratios"]["thin_over_plain"] = ratio;
       }
   }
   out["thin_over_plain_detail"] = detail;

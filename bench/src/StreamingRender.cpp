@@ -41,8 +41,6 @@ Result<nlohmann::json> renderStreamed(BenchContext& ctx, VolumeSource& source, c
   gpu::StreamerOptions so;
   so.brickSize = kBrick;
   so.cacheBytes = cacheBytes;
-  so.valueMin = 0.0;
-  so.valueMax = 65535.0;
   // 256 MiB a pump: a few refining frames (each costs seconds on lavapipe).
   so.uploadBytesPerPump = VkDeviceSize(256) << 20;
   auto streamer = gpu::VolumeStreamer::create(r, source, region, so);

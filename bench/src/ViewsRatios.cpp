@@ -59,20 +59,20 @@ Result<void> runViewsRatios(BenchContext& ctx, nlohmann::json& out) {
   if (!pair) return pair.error();
   const Timing& m = pair->first;
   const Timing& t = pair->second;
-  double ratio = m.gpuMs / t.gpuMs;
-  out["ratios"]["multiview_over_two_pass"] = ratio;
+  const std::optional<double> ratio = gpuRatio(m.gpuMs, t.gpuMs);
+  const std::string text = putGpuRatio(out, "multiview_over_two_pass", ratio);
   out["multiview_detail"] = {{"multiview_gpu_ms", m.gpuMs},
                              {"two_pass_gpu_ms", t.gpuMs},
                              {"multiview_frame_ms", m.frameMs},
                              {"two_pass_frame_ms", t.frameMs},
-                             {"ratio", ratio},
+                             {"ratio", ratio ? nlohmann::json(*ratio) : nlohmann::json()},
                              {"right_view_rmse", compareImages(m.image, t.image).rmse},
                              {"width", w},
                              {"height", h}};
   char line[200];
   std::snprintf(line, sizeof line,
-                "multiview_over_two_pass: multiview %.2f ms, two passes %.2f ms, ratio %.3f",
-                m.gpuMs, t.gpuMs, ratio);
+                "multiview_over_two_pass: multiview %.2f ms, two passes %.2f ms, ratio %s",
+                m.gpuMs, t.gpuMs, text.c_str());
   ctx.log(line);
 
   // 100 frames with nothing changed after the first: the renders issued.

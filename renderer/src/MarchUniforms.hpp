@@ -25,10 +25,17 @@ static_assert(sizeof(MarchUniforms) == 6 * 16);
 // The members both volume kinds fill alike (flags, preint, thickness):
 // rebuilds the pre-integration table (host-visible `table`, its CPU copy
 // `tableCpu`) when p needs one that differs from the current.
-void prepareMarch(const RenderParams& p, double minSpacing, double valueMin, double valueMax,
-                  bool haveBricks, Buffer& table, PreintegrationTable& tableCpu, MarchUniforms& u);
+void prepareMarch(const RenderParams& p, double minSpacing, bool haveBricks, Buffer& table, PreintegrationTable& tableCpu, MarchUniforms& u);
 // The (zeroed) host-visible buffer of the pre-integration table.
 Result<Buffer> createPreintegrationBuffer(const Device& device, MemoryAllocator& allocator);
+// The frame's feedback counters (binding 11, shaders/paged_sampling.glsl:
+// pixels that fell back to a coarser level, pixels whose march skipped
+// empty bricks): a zeroed host-read buffer, zeroed before each frame, read
+// after it.
+Result<Buffer> createFeedbackBuffer(const Device& device, MemoryAllocator& allocator,
+                                    const char* name);
+void resetFeedback(Buffer& feedback);
+glm::u64vec2 readFeedback(const Buffer& feedback);
 // The sampler of a volume texture or the brick pool: linear or nearest,
 // clamped to the edge (= the CPU's clamp of the index to [0, dims-1]).
 DeviceHandle<VkSampler> createVolumeSampler(const Device& device, bool linear, const char* name);

@@ -121,7 +121,12 @@ Result<PagedVolume> PagedVolume::create(const Device& device, MemoryAllocator& a
 
   VkFormatProperties fp;
   vkGetPhysicalDeviceFormatProperties(device.physical(), format, &fp);
-  pv.hardwareFilter_ = fp.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT;
+  // Float pools are filtered in the shader: their bricks may hold NaN, whose
+  // sample must be NaN (missing) as on the CPU (VolumeTexture's rule, for
+  // data whose voxels are not all known up front).
+  pv.hardwareFilter_ =
+      (fp.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT) &&
+      desc.type != VoxelType::F32;
   VkImageCreateInfo info =
       imageInfo(VK_IMAGE_TYPE_3D, format,
                 {std::uint32_t(n.x * S), std::uint32_t(n.y * S), std::uint32_t(n.z * S)},
@@ -151,11 +156,9 @@ Result<PagedVolume> PagedVolume::create(const Device& device, MemoryAllocator& a
   if (!rg) return rg.error();
   pv.ranges_ = std::move(*rg);
   TV_TRY(pv.ranges_.write(device, allocator, 0, pv.rangesCpu_.data(), entries * sizeof(glm::vec2)));
-  auto fb = Buffer::create(device, allocator, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
-                           MemoryUsage::Readback, "page feedback");
+  auto fb = createFeedbackBuffer(device, allocator, "page feedback");
   if (!fb) return fb.error();
   pv.feedback_ = std::move(*fb);
-  pv.resetFeedback();
   auto table = createPreintegrationBuffer(device, allocator);
   if (!table) return table.error();
   pv.table_ = std::move(*table);
@@ -396,20 +399,18 @@ VolumeBinding PagedVolume::binding() const {
 }
 
 void PagedVolume::prepare(const RenderParams& p, double minSpacing, MarchUniforms& u) {
-  prepareMarch(p, minSpacing, desc_.valueMin, desc_.valueMax, true, table_, tableCpu_, u);
+  prepareMarch(p, minSpacing, true, table_, tableCpu_, u);
   u.bricks = glm::ivec4(grids_[0], desc_.brickSize);
   u.pieceGrid = glm::ivec4(1, 1, 1, 1);
   u.pieceCells = glm::ivec4(1);
 }
 
 void PagedVolume::resetFeedback() {
-  std::memset(feedback_.mapped(), 0, feedback_.size());
+  thinvol::gpu::resetFeedback(feedback_);
 }
 
 glm::u64vec2 PagedVolume::feedback() const {
-  std::uint32_t v[2];
-  std::memcpy(v, feedback_.mapped(), sizeof(v));
-  return {v[0], v[1]};
+  return readFeedback(feedback_);
 }
 
 }  // namespace thinvol::gpu

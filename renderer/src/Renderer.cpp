@@ -165,6 +165,7 @@ Result<ImageRGBA> Renderer::renderThin(const Camera& camera, const RenderParams&
   if (stats) {
     stats->gpuMs = st->reused ? lastGpuMs_ : st->gpuMs;
     stats->paged = st->paged;
+    stats->skippingPixels = st->skippingPixels;
   }
   return readView(0);
 }
@@ -177,6 +178,7 @@ Result<ImageRGBA> Renderer::renderClassical(const Camera& camera, const RenderPa
   if (stats) {
     stats->gpuMs = st->reused ? lastGpuMs_ : st->gpuMs;
     stats->paged = st->paged;
+    stats->skippingPixels = st->skippingPixels;
   }
   return readView(0);
 }
@@ -346,6 +348,7 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
   if (stats.reused) {
     stats.gpuMs = 0.0;
     stats.paged = lastPaged_;
+    stats.skippingPixels = lastSkipping_;
     if (outputs.empty() && sync.waitSemaphores.empty() && sync.signalSemaphores.empty() &&
         !sync.fence)
       return stats;  // nothing to submit at all
@@ -354,6 +357,7 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
   const bool multiview = frame.multiview && frame.views.size() > 1;
   Result<void> recorded;
   if (paged_ && !stats.reused) paged_->resetFeedback();
+  if (volume_ && !stats.reused) resetFeedback(volume_->feedbackBuffer());
   submitter_->submit(
       frame.kind == FrameKind::Thin ? "thin frame" : "classical frame", sync,
       [&](VkCommandBuffer cmd) {
@@ -363,7 +367,7 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
             vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_.get(), 0);
           }
           recorded = recordPasses(cmd, frame, multiview);
-          if (paged_) {
+          {
             // The feedback counters, written by the passes, read by the host.
             VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
             b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
@@ -391,8 +395,12 @@ Result<FrameStats> Renderer::renderFrame(const Frame& frame, std::span<const Ext
       const PagedVolumeStats ps = paged_->stats();
       const glm::u64vec2 fb = paged_->feedback();
       stats.paged = {ps.residentBricks, ps.slotsUsed, fb.x, fb.y, uploadedThisFrame_};
+      stats.skippingPixels = fb.y;
+    } else if (volume_) {
+      stats.skippingPixels = readFeedback(volume_->feedbackBuffer()).y;
     }
     lastPaged_ = stats.paged;
+    lastSkipping_ = stats.skippingPixels;
     uploadedThisFrame_ = 0;
   }
   return stats;

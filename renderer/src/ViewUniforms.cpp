@@ -26,7 +26,12 @@ glm::mat4 clipFromOrigin(const Camera& c, const glm::dvec3& origin) {
   glm::dvec4 row1(ry, glm::dot(rel, ry));
   glm::dvec4 row3 = rw;
   glm::dvec4 row2 = 0.5 * row3;
-  if (c.kind == Camera::Kind::Orthographic) row2 = glm::dvec4(0.0, 0.0, 0.0, 0.5);
+  // Orthographic: z grows with the distance in front of the eye's plane, so
+  // that what lies behind it (z < 0) is clipped, as the CPU's rays start on
+  // that plane; the far plane is 10^12 mm away. (Perspective:
+  // w > 0 is the near plane.) No pass depth-tests this z.
+  if (c.kind == Camera::Kind::Orthographic)
+    row2 = kOrthoDepthScale * glm::dvec4(forward, glm::dot(rel, forward));
   glm::dmat4 m = glm::transpose(glm::dmat4(row0, row1, row2, row3));
   return glm::mat4(m);
 }

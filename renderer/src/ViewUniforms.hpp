@@ -28,8 +28,11 @@ struct ViewsUniforms {
 
 // The camera of scene/Camera.cpp as a clip-space matrix for points given
 // relative to `origin`, computed in double. Vulkan's clip y points down, so
-// row 0 (the top, as in pixelRay) gets y = -1. z = w/2 keeps every point in
-// front of the eye inside the depth range and clips the rest.
+// row 0 (the top, as in pixelRay) gets y = -1. Perspective: z = w/2 keeps
+// every point in front of the eye inside the depth range and clips the rest;
+// orthographic: z = kOrthoDepthScale * (distance in front of the eye's
+// plane), clipping what lies behind that plane.
+constexpr double kOrthoDepthScale = 1e-12;  // 1 / mm: the far plane at 10^12 mm
 glm::mat4 clipFromOrigin(const Camera& c, const glm::dvec3& origin);
 
 // One view of the thin pass (M_flat relative to flatOrigin) or of the

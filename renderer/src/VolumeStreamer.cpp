@@ -88,8 +88,6 @@ Result<std::unique_ptr<VolumeStreamer>> VolumeStreamer::create(Renderer& rendere
   PagedVolumeDesc desc;
   for (int l = plan->drawnLevel; l <= plan->coarsestLevel; ++l) desc.levels.push_back(source.level(l));
   desc.type = source.type();
-  desc.valueMin = options.valueMin;
-  desc.valueMax = options.valueMax > options.valueMin ? options.valueMax : options.valueMin + 1.0;
   desc.brickSize = options.brickSize;
   desc.poolBytes = plan->poolBytes;
   // The streamer holds uploads to its own per-pump budget.

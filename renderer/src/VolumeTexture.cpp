@@ -164,8 +164,12 @@ Result<VolumeTexture> VolumeTexture::upload(const Device& device, MemoryAllocato
     return Error{ErrorCode::Unsupported, "gpu",
                  std::string("the device cannot sample ") + std::string(toString(volume.type())) +
                      " 3-D textures"};
+  // A volume with non-finite voxels is filtered in the shader: a NaN texel
+  // must make its sample NaN (missing) exactly as on the CPU, which a
+  // texture unit's filter does not promise.
   tex.hardwareFilter_ =
-      fp.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT;
+      (fp.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT) &&
+      volume.nonFiniteCount() == 0;
 
   // Staging of at most ~32 MiB (at least one slice of the largest piece).
   const VkDeviceSize sliceBytes =
@@ -223,31 +227,30 @@ Result<VolumeTexture> VolumeTexture::upload(const Device& device, MemoryAllocato
   auto table = createPreintegrationBuffer(device, allocator);
   if (!table) return table.error();
   tex.table_ = std::move(*table);
-  // Bindings 10 and 11 of the paged variant, never read here but bound.
+  // Binding 10 of the paged variant, never read here but bound; binding 11
+  // counts the pixels whose march skipped empty bricks.
   auto noPages =
-      Buffer::create(device, allocator, kNoPageTableBytes + 256, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+      Buffer::create(device, allocator, kNoPageTableBytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                      MemoryUsage::Upload, "no page table");
   if (!noPages) return noPages.error();
   std::memset(noPages->mapped(), 0, noPages->size());
   tex.noPages_ = std::move(*noPages);
-  auto [vlo, vhi] = volume.valueRange();
-  tex.valueMin_ = vlo;
-  tex.valueMax_ = vhi;
+  auto feedback = createFeedbackBuffer(device, allocator, "volume feedback");
+  if (!feedback) return feedback.error();
+  tex.feedback_ = std::move(*feedback);
 
   tex.sampler_ = createVolumeSampler(device, tex.hardwareFilter_, "volume sampler");
   return tex;
 }
 
-void prepareMarch(const RenderParams& p, double minSpacing, double valueMin, double valueMax,
-                  bool haveBricks, Buffer& table, PreintegrationTable& tableCpu, MarchUniforms& u) {
+void prepareMarch(const RenderParams& p, double minSpacing, bool haveBricks, Buffer& table, PreintegrationTable& tableCpu, MarchUniforms& u) {
   const bool preintegrated = p.mode == RenderMode::Dvr && p.preintegrated;
   const double h = std::max(1e-6, p.stepVoxels) * minSpacing;
   if (preintegrated) {
     const int n = PreintegrationTable::kDefaultSize;
-    const PreintegrationTable::Key key{p.tfMin,    p.tfMax,  p.opacityScale, h,
-                                       minSpacing, valueMin, valueMax,       n};
+    const PreintegrationTable::Key key{p.tfMin, p.tfMax, p.opacityScale, h, minSpacing, n};
     if (tableCpu.size == 0 || !(tableCpu.key == key)) {
-      tableCpu = PreintegrationTable::build(p, h, minSpacing, valueMin, valueMax, n);
+      tableCpu = PreintegrationTable::build(p, h, minSpacing, n);
       auto* dst = reinterpret_cast<glm::vec4*>(table.mapped());
       for (std::size_t i = 0; i < tableCpu.entries.size(); ++i)
         dst[i] = glm::vec4(tableCpu.entries[i]);
@@ -260,6 +263,25 @@ void prepareMarch(const RenderParams& p, double minSpacing, double valueMin, dou
                                        float(t.size), float(t.step))
                            : glm::vec4(0.0f, 1.0f, 2.0f, 1.0f);
   u.thickness = glm::vec4(float(kMaxThicknessScale), 0.0f, 0.0f, 0.0f);
+}
+
+Result<Buffer> createFeedbackBuffer(const Device& device, MemoryAllocator& allocator,
+                                    const char* name) {
+  auto fb = Buffer::create(device, allocator, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                           MemoryUsage::Readback, name);
+  if (!fb) return fb.error();
+  resetFeedback(*fb);
+  return std::move(*fb);
+}
+
+void resetFeedback(Buffer& feedback) {
+  std::memset(feedback.mapped(), 0, feedback.size());
+}
+
+glm::u64vec2 readFeedback(const Buffer& feedback) {
+  std::uint32_t v[2];
+  std::memcpy(v, feedback.mapped(), sizeof(v));
+  return {v[0], v[1]};
 }
 
 Result<Buffer> createPreintegrationBuffer(const Device& device, MemoryAllocator& allocator) {
@@ -285,7 +307,7 @@ DeviceHandle<VkSampler> createVolumeSampler(const Device& device, bool linear, c
 }
 
 void VolumeTexture::prepare(const RenderParams& p, double minSpacing, MarchUniforms& u) {
-  prepareMarch(p, minSpacing, valueMin_, valueMax_, hasBricks(), table_, tableCpu_, u);
+  prepareMarch(p, minSpacing, hasBricks(), table_, tableCpu_, u);
   u.bricks = glm::ivec4(glm::max(brickCount_, glm::ivec3(1)), brickSize_);
   u.pieceGrid = glm::ivec4(pieceGrid_, pieceCount());
   u.pieceCells = glm::ivec4(pieceCells_, 0);
@@ -299,7 +321,7 @@ VolumeBinding VolumeTexture::binding() const {
   b.bricks = brickRanges();
   b.table = preintegration();
   b.pageTable = {noPages_.handle(), 0, kNoPageTableBytes};
-  b.feedback = {noPages_.handle(), kNoPageTableBytes, noPages_.size() - kNoPageTableBytes};
+  b.feedback = {feedback_.handle(), 0, feedback_.size()};
   b.hardwareFilter = hardwareFilter_;
   b.pieces = pieceCount() > 1;
   return b;

@@ -93,11 +93,14 @@ double cornerAngle(const glm::dvec3& p, const glm::dvec3& q, const glm::dvec3& r
   return std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v));
 }
 
-// Unnormalised angle-weighted sum of the non-degenerate incident face normals.
+// Unnormalised angle-weighted sum of the non-degenerate incident face
+// normals, and the sum of the weights (the length the sum would have if
+// they all agreed).
 glm::dvec3 angleWeightedSum(std::uint32_t v, const std::vector<glm::dvec3>& pos,
                             const std::vector<Face>& faces, const Adjacency& adj,
-                            const FrameTolerances& tol) {
+                            const FrameTolerances& tol, double& weight) {
   glm::dvec3 sum(0.0);
+  weight = 0.0;
   for (auto it = adj.facesBegin(v); it != adj.facesEnd(v); ++it) {
     const Face& f = faces[*it];
     const glm::dvec3 &a = pos[f[0]], &b = pos[f[1]], &c = pos[f[2]];
@@ -106,9 +109,20 @@ glm::dvec3 angleWeightedSum(std::uint32_t v, const std::vector<glm::dvec3>& pos,
     const glm::dvec3& p = pos[f[corner]];
     const glm::dvec3& q = pos[f[(corner + 1) % 3]];
     const glm::dvec3& r = pos[f[(corner + 2) % 3]];
-    sum += cornerAngle(p, q, r) * faceNormal(a, b, c);
+    const double w = cornerAngle(p, q, r);
+    sum += w * faceNormal(a, b, c);
+    weight += w;
   }
   return sum;
+}
+
+// The normalised sum, or false when the normals cancel: a length below
+// tol.cancelledNormal of the weights' sum is rounding noise, not a direction.
+bool unitSum(const glm::dvec3& sum, double weight, const FrameTolerances& tol, glm::dvec3& n) {
+  const double len = glm::length(sum);
+  if (!(std::isfinite(len) && weight > 0.0 && len > tol.cancelledNormal * weight)) return false;
+  n = sum / len;
+  return true;
 }
 
 glm::dvec3 anyPerpendicular(const glm::dvec3& n) {
@@ -121,20 +135,23 @@ glm::dvec3 anyPerpendicular(const glm::dvec3& n) {
 glm::dvec3 vertexNormal(std::uint32_t v, const std::vector<glm::dvec3>& curved,
                         const std::vector<Face>& faces, const Adjacency& adj,
                         FallbackCounts& counts, const FrameTolerances& tol) {
-  glm::dvec3 sum = angleWeightedSum(v, curved, faces, adj, tol);
-  double len = glm::length(sum);
-  if (len > 1e-300 && std::isfinite(len)) return sum / len;
+  double weight = 0.0;
+  glm::dvec3 n;
+  const glm::dvec3 sum = angleWeightedSum(v, curved, faces, adj, tol, weight);
+  if (unitSum(sum, weight, tol, n)) return n;
   // Every incident face degenerate (or their normals cancel): borrow the
   // neighbours' directions.
   counts.add(Fallback::IsolatedNormal);
   glm::dvec3 nb(0.0);
+  double count = 0.0;
   for (auto it = adj.ringBegin(v); it != adj.ringEnd(v); ++it) {
-    glm::dvec3 s = angleWeightedSum(*it, curved, faces, adj, tol);
-    double l = glm::length(s);
-    if (l > 1e-300) nb += s / l;
+    const glm::dvec3 s = angleWeightedSum(*it, curved, faces, adj, tol, weight);
+    if (unitSum(s, weight, tol, n)) {
+      nb += n;
+      count += 1.0;
+    }
   }
-  double l = glm::length(nb);
-  return l > 1e-300 ? nb / l : glm::dvec3(0, 0, 1);
+  return unitSum(nb, count, tol, n) ? n : glm::dvec3(0, 0, 1);
 }
 
 std::vector<glm::dvec3> vertexNormals(const std::vector<glm::dvec3>& curved,

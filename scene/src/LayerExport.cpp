@@ -27,6 +27,7 @@ LayerValueMap LayerValueMap::forVolume(const Volume& volume) {
 }
 
 double LayerValueMap::apply(double v) const {
+  if (!std::isfinite(v)) return 0.0;  // missing data, as outside the box
   return std::clamp((v - offset) * scale, 0.0, 65535.0);
 }
 
@@ -48,13 +49,14 @@ bool insideVoxelBox(const Volume& v, const glm::dvec3& index) {
 
 // Rows shared among a few threads; progress serialised.
 void forRows(int height, int threads, const std::function<void(double)>& progress,
-             const std::function<void(int)>& row) {
+             const std::atomic<bool>* cancel, const std::function<void(int)>& row) {
   int n = threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()));
   n = std::max(1, std::min(n, height));
   std::atomic<int> next{0}, done{0};
   std::mutex mutex;
   auto worker = [&]() {
     for (int y = next++; y < height; y = next++) {
+      if (cancel && cancel->load()) continue;
       row(y);
       int finished = ++done;
       if (progress) {
@@ -85,7 +87,7 @@ SurfaceVolume sampleSurfaceVolume(const Volume& volume, const Shell& shell,
   // fragment, as rasterising M_flat does on the GPU.
   TriangleBvh proxy(shell.mesh.flat, shell.mesh.faces);
   const glm::dvec3 rbar(0.0, 0.0, -1.0);  // the orthogonal view ray, in M_flat's basis
-  forRows(h, options.threads, options.progress, [&](int y) {
+  forRows(h, options.threads, options.progress, options.cancel, [&](int y) {
     for (int x = 0; x < w; ++x) {
       Ray ray = camera.pixelRay(x, y);
       TriangleHit hit;
@@ -133,6 +135,13 @@ bool isLayerName(const std::string& name) {
 
 }  // namespace
 
+void removeLayerFiles(const std::filesystem::path& folder) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec))
+    if (entry.is_regular_file() && isLayerName(entry.path().filename().string()))
+      std::filesystem::remove(entry.path(), ec);
+}
+
 Result<LayerExportFiles> exportSurfaceVolume(const Volume& volume, const Shell& shell,
                                              const RenderParams& params,
                                              const LayerExportOptions& options,
@@ -149,11 +158,11 @@ Result<LayerExportFiles> exportSurfaceVolume(const Volume& volume, const Shell& 
   if (ec) return ioError(files.layerFolder.string(), "cannot create the folder: " + ec.message());
   // A previous, longer export would leave layers behind that tools would
   // read as part of this one: remove our own numbered files only.
-  for (const auto& entry : fs::directory_iterator(files.layerFolder, ec))
-    if (entry.is_regular_file() && isLayerName(entry.path().filename().string()))
-      fs::remove(entry.path(), ec);
+  removeLayerFiles(files.layerFolder);
 
   SurfaceVolume sv = sampleSurfaceVolume(volume, shell, options);
+  if (options.cancel && options.cancel->load())
+    return Error{ErrorCode::Io, dir.string(), "interrupted"};
   files.width = sv.layers.dims().x;
   files.height = sv.layers.dims().y;
   files.layers = sv.layers.dims().z;

@@ -69,9 +69,8 @@ glm::dvec4 isoColor(const Volume& v, const RenderParams& p, const SegmentRay& r,
 
 PreintegrationTable preintegrationFor(const Volume& v, const RenderParams& p) {
   if (p.mode != RenderMode::Dvr || !p.preintegrated) return {};
-  auto [lo, hi] = v.valueRange();
   return PreintegrationTable::build(p, std::max(1e-6, p.stepVoxels) * v.minSpacing(),
-                                    v.minSpacing(), lo, hi);
+                                    v.minSpacing());
 }
 
 SegmentResult marchSegment(const Volume& v, const RenderParams& p, const SegmentRay& r, double t0,
@@ -121,8 +120,10 @@ SegmentResult marchSegment(const Volume& v, const RenderParams& p, const Segment
     glm::dvec3 c(0.0);
     double a = 0.0;
     for (long k = 0; k < n; ++k) {
-      double s = tfRamp(sampleAt(v, r, t0 + (k + 0.5) * dt), p.tfMin, p.tfMax);
+      const double value = sampleAt(v, r, t0 + (k + 0.5) * dt);
       ++samples;
+      if (!std::isfinite(value)) continue;  // missing data: transparent
+      double s = tfRamp(value, p.tfMin, p.tfMax);
       double alpha0 = std::min(1.0, s * p.opacityScale);
       if (alpha0 <= 0.0) continue;
       double alpha = 1.0 - std::pow(1.0 - alpha0, exponent);
@@ -140,21 +141,23 @@ SegmentResult marchSegment(const Volume& v, const RenderParams& p, const Segment
   if (p.mode == RenderMode::Mip) {
     double vmax = -std::numeric_limits<double>::infinity();
     for (long k = 0; k < n; ++k) {
-      vmax = std::max(vmax, sampleAt(v, r, t0 + (k + 0.5) * dt));
+      const double value = sampleAt(v, r, t0 + (k + 0.5) * dt);
       ++samples;
+      if (std::isfinite(value)) vmax = std::max(vmax, value);  // missing data: ignored
     }
     double s = tfRamp(vmax, p.tfMin, p.tfMax);
     out.color = glm::dvec4(s, s, s, s);
     return out;
   }
 
-  // iso and iso-distance: first step end at or above the iso value.
+  // iso and iso-distance: first step end at or above the iso value (a
+  // non-finite sample is missing data: below it, never a hit).
   double prevT = t0;
   for (long k = 0; k <= n; ++k) {
     double t = t0 + k * dt;
     double value = sampleAt(v, r, t);
     ++samples;
-    if (value < p.iso) {
+    if (!(std::isfinite(value) && value >= p.iso)) {
       prevT = t;
       continue;
     }
@@ -163,7 +166,8 @@ SegmentResult marchSegment(const Volume& v, const RenderParams& p, const Segment
       for (int i = 0; i < p.isoRefinement; ++i) {
         double mid = 0.5 * (lo + hi);
         ++samples;
-        if (sampleAt(v, r, mid) >= p.iso)
+        const double m = sampleAt(v, r, mid);
+        if (std::isfinite(m) && m >= p.iso)
           hi = mid;
         else
           lo = mid;

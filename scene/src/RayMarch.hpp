@@ -2,6 +2,7 @@
 // and classical CPU views (spec §3 modes).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 
 #include <glm/glm.hpp>
@@ -52,7 +53,8 @@ PreintegrationTable preintegrationFor(const Volume& v, const RenderParams& p);
 // Headlight shading factor of a surface with normal n seen along dir.
 inline double headlight(const glm::dvec3& n, const glm::dvec3& dir) {
   double l = glm::length(n);
-  double d = l > 0.0 ? std::abs(glm::dot(n / l, dir)) : 1.0;
+  // A gradient next to missing (non-finite) data shades as if head-on.
+  double d = std::isfinite(l) && l > 0.0 ? std::abs(glm::dot(n / l, dir)) : 1.0;
   return 0.2 + 0.8 * d;
 }
 

@@ -98,7 +98,7 @@ inline void store(std::byte* base, std::size_t i, double v) {
     out = T(v);
   } else {
     double lo = double(std::numeric_limits<T>::min()), hi = double(std::numeric_limits<T>::max());
-    out = T(std::clamp(std::round(v), lo, hi));
+    out = std::isnan(v) ? T(0) : T(std::clamp(std::round(v), lo, hi));  // NaN has no integer
   }
   std::memcpy(base + i * sizeof(T), &out, sizeof(T));
 }
@@ -189,6 +189,7 @@ void Volume::updateStatistics(int brickSize) {
   if (empty()) return;
   std::size_t n = voxelCount();
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  std::size_t nonFinite = 0;
   // Per-slice scan with a typed loop.
   auto scan = [&](auto tag) {
     using T = decltype(tag);
@@ -198,6 +199,8 @@ void Volume::updateStatistics(int brickSize) {
       if (std::isfinite(v)) {
         lo = std::min(lo, v);
         hi = std::max(hi, v);
+      } else {
+        ++nonFinite;
       }
     }
   };
@@ -218,6 +221,7 @@ void Volume::updateStatistics(int brickSize) {
   if (!(lo <= hi)) lo = hi = 0.0;
   minValue_ = lo;
   maxValue_ = hi;
+  nonFinite_ = nonFinite;
 
   BrickGrid& g = bricks_;
   g.brickSize = brickSize;
@@ -233,6 +237,7 @@ void Volume::updateStatistics(int brickSize) {
           by1 = std::min(g.count.y - 1, (j + 1) / brickSize);
       for (int i = 0; i < dims_.x; ++i) {
         float v = float(voxel(i, j, k));
+        if (!std::isfinite(v)) continue;  // missing data bounds no sample
         int bx0 = std::max(0, (i - 1) / brickSize),
             bx1 = std::min(g.count.x - 1, (i + 1) / brickSize);
         for (int bz = bz0; bz <= bz1; ++bz)

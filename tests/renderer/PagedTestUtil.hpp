@@ -120,14 +120,11 @@ class PyramidSource final : public VolumeSource {
   std::atomic<std::uint64_t> reads_{0};
 };
 
-inline gpu::PagedVolumeDesc pagedDesc(const VolumeSource& src, const Volume& finest, int brickSize,
+inline gpu::PagedVolumeDesc pagedDesc(const VolumeSource& src, int brickSize,
                                       VkDeviceSize poolBytes, VkDeviceSize budget) {
   gpu::PagedVolumeDesc d;
   for (int l = 0; l < src.levelCount(); ++l) d.levels.push_back(src.level(l));
   d.type = src.type();
-  auto [lo, hi] = finest.valueRange();
-  d.valueMin = lo;
-  d.valueMax = hi;
   d.brickSize = brickSize;
   d.poolBytes = poolBytes;
   d.uploadBytesPerFrame = budget;

@@ -49,10 +49,10 @@ class PagedVolumeTest : public ValidatedRendererTest {
     return p;
   }
 
-  void setPaged(const Paged& p, const Phantom& ph, const Shell& shell, VkDeviceSize pool,
+  void setPaged(const Paged& p, const Shell& shell, VkDeviceSize pool,
                 VkDeviceSize budget) {
     ASSERT_TRUE(
-        renderer_->setPagedVolume(pagedDesc(*p.source, ph.volume, kBrick, pool, budget)).ok());
+        renderer_->setPagedVolume(pagedDesc(*p.source, kBrick, pool, budget)).ok());
     ASSERT_TRUE(renderer_->setShell(shell).ok());
   }
 
@@ -127,7 +127,7 @@ TEST_P(PagedPhantomTest, ShellSetResidentEqualsWholeVolumeAndCpu) {
   ImageRGBA wholeCtx = renderer_->renderClassical(ctx, cp).value();
 
   Paged p = build(ph, shell);
-  setPaged(p, ph, shell, kPool, kLots);
+  setPaged(p, shell, kPool, kLots);
   uploadAll(*renderer_, p.coarse);
   uploadAll(*renderer_, p.fine);
   std::printf("  %s: %zu of %zu fine bricks in the shell set (%zu uniform), %zu coarse\n",
@@ -193,7 +193,7 @@ TEST_F(PagedVolumeTest, UniformBricksTakeNoSlotAndSampleAsTheWholeVolume) {
   PyramidSource src(v, 2);
   BrickBuilder builder(src, kBrick);
   auto coarse = builder.buildLevel(1).value(), fine = builder.buildLevel(0).value();
-  ASSERT_TRUE(renderer_->setPagedVolume(pagedDesc(src, v, kBrick, kPool, kLots)).ok());
+  ASSERT_TRUE(renderer_->setPagedVolume(pagedDesc(src, kBrick, kPool, kLots)).ok());
   ASSERT_TRUE(renderer_->setShell(shell).ok());
   uploadAll(*renderer_, coarse);
   uploadAll(*renderer_, fine);
@@ -230,7 +230,7 @@ TEST_F(PagedVolumeTest, SmallPoolFallsBackToCoarseAndConverges) {
 
   // The coarse level and room for 6 fine bricks.
   const std::size_t extra = 6;
-  setPaged(p, ph, shell, (nonUniform(p.coarse) + extra) * slotBytes(), kLots);
+  setPaged(p, shell, (nonUniform(p.coarse) + extra) * slotBytes(), kLots);
   uploadAll(*renderer_, p.coarse);
   GpuRenderStats st;
   ImageRGBA coarse = thin(fit, params, &st);
@@ -290,7 +290,7 @@ TEST_F(PagedVolumeTest, SmallPoolFallsBackToCoarseAndConverges) {
 
   // A pool that holds the set, 8 bricks' bytes a frame: converges to the full image.
   const VkDeviceSize budget = 8 * slotBytes();
-  setPaged(p, ph, shell, kPool, budget);
+  setPaged(p, shell, kPool, budget);
   uploadAll(*renderer_, p.coarse);  // the coarsest level is not held to the budget
   auto pending = uploadsOf(p.fine);
   int frames = 0;
@@ -323,7 +323,7 @@ TEST_F(PagedVolumeTest, SkippingSkipsAndChangesNothing) {
   Paged p = build(ph, shell);
   for (int state = 0; state < 2; ++state) {
     // 0: the shell set resident; 1: the coarse level and every other fine brick.
-    setPaged(p, ph, shell, kPool, kLots);
+    setPaged(p, shell, kPool, kLots);
     uploadAll(*renderer_, p.coarse);
     std::vector<BuiltBrick> fine;
     for (std::size_t i = 0; i < p.fine.size(); ++i)
@@ -365,7 +365,7 @@ TEST_F(PagedVolumeTest, MultiviewStereoEqualsSingleViews) {
   const Phantom& ph = cachedPhantom("dome");
   Shell shell = phantomShell(ph);
   Paged p = build(ph, shell);
-  setPaged(p, ph, shell, kPool, kLots);
+  setPaged(p, shell, kPool, kLots);
   uploadAll(*renderer_, p.coarse);
   std::vector<BuiltBrick> half;  // half the fine bricks: fallback in the eyes too
   for (std::size_t i = 0; i < p.fine.size(); i += 2) half.push_back(p.fine[i]);
@@ -402,7 +402,7 @@ TEST_F(PagedVolumeTest, MultiviewStereoEqualsSingleViews) {
 TEST_F(PagedVolumeTest, RejectsBadBricksAndTinyPools) {
   const Phantom& ph = cachedPhantom("dome");
   PyramidSource src(ph.volume, 2);
-  auto desc = pagedDesc(src, ph.volume, kBrick, 100, kLots);  // not one slot
+  auto desc = pagedDesc(src, kBrick, 100, kLots);  // not one slot
   auto r = renderer_->setPagedVolume(desc);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::Unsupported);

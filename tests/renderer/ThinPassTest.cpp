@@ -246,6 +246,36 @@ TEST_F(ThinPassTest, MemoryAllocatorSubAllocatesAndCoalesces) {
   EXPECT_EQ(alloc.stats().used, 0u);
 }
 
+// An orthographic eye between M_flat's halves, looking along -z with the
+// half at larger x raised above it: only what lies in front of the eye's
+// plane is drawn, as on the CPU (whose rays start on that plane; the GPU
+// drew M_flat behind an orthographic eye).
+TEST_F(ThinPassTest, OrthographicEyeClipsWhatIsBehindIt) {
+  const Phantom& ph = cachedPhantom("dome");
+  Shell shell = Shell::build(ph.mesh, ph.meta.front, ph.meta.back);
+  const RenderParams p = phantomParams(ph, RenderMode::Dvr);
+  Camera front = fitCamera(shell, 64);
+  Camera behind = front;
+  behind.eye.z = -5.0;  // M_flat (z = 0) lies behind this eye
+  behind.target = behind.eye + glm::dvec3(0.0, 0.0, -1.0);
+  ASSERT_TRUE(renderer_->setVolume(ph.volume).ok());
+  ASSERT_TRUE(renderer_->setShell(shell).ok());
+  auto coverage = [](const ImageRGBA& img) {
+    std::size_t n = 0;
+    for (const auto& px : img.pixels) n += px.a > 0.0f;
+    return double(n) / double(img.pixels.size());
+  };
+  for (bool inFront : {true, false}) {
+    const Camera& cam = inFront ? front : behind;
+    auto gpu = renderer_->renderThin(cam, p);
+    ASSERT_TRUE(gpu.ok());
+    const ImageRGBA cpu = renderThinCpu(ph.volume, shell, cam, p, {});
+    EXPECT_LE(compareImages(*gpu, cpu).rmse, kMaxRmse);
+    EXPECT_EQ(coverage(*gpu) > 0.05, inFront) << "eye z " << cam.eye.z;
+    EXPECT_EQ(coverage(cpu) > 0.05, inFront) << "eye z " << cam.eye.z;
+  }
+}
+
 // A volume beyond the image limit is split into texture pieces: see
 // BrickingTest.cpp.
 

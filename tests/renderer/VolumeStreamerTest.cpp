@@ -65,13 +65,12 @@ class VolumeStreamerTest : public ValidatedRendererTest {
     EXPECT_TRUE(renderer_->setShell(shell).ok());
     return thin(cam, p);
   }
-  static StreamerOptions options(const Volume& v, int brick, std::uint64_t cache,
+  static StreamerOptions options(int brick, std::uint64_t cache,
                                  VkDeviceSize gpu) {
     StreamerOptions o;
     o.brickSize = brick;
     o.cacheBytes = cache;
     o.gpuMemory = gpu;
-    std::tie(o.valueMin, o.valueMax) = v.valueRange();
     return o;
   }
   static StreamRegion region(const Shell& shell, const RenderParams& p) {
@@ -91,7 +90,7 @@ TEST_F(VolumeStreamerTest, CompleteStreamEqualsWholeVolumeAndCpu) {
     const ImageRGBA ref = whole(ph.volume, shell, cam, p);
     PyramidSource src(ph.volume, 3, 32);
     auto s = VolumeStreamer::create(*renderer_, src, region(shell, p),
-                                    options(ph.volume, 32, 64 << 20, 64 << 20));
+                                    options(32, 64 << 20, 64 << 20));
     ASSERT_TRUE(s.ok()) << s.error().message();
     ASSERT_TRUE(renderer_->setShell(shell).ok());
     auto done = (*s)->waitComplete(30.0);
@@ -124,7 +123,7 @@ TEST_F(VolumeStreamerTest, CoarsestLevelDrawnWhileLevelZeroReadsAreHeld) {
   PyramidSource src(ph.volume, 3, 32);
   src.setGate(false);
   auto s = VolumeStreamer::create(*renderer_, src, region(shell, p),
-                                  options(ph.volume, 32, 64 << 20, 64 << 20));
+                                  options(32, 64 << 20, 64 << 20));
   ASSERT_TRUE(s.ok()) << s.error().message();
   ASSERT_TRUE(renderer_->setShell(shell).ok());
   // Pump as a frame loop would: returns at once although level 0 is held.
@@ -160,12 +159,12 @@ TEST_F(VolumeStreamerTest, QuarterSizedCacheAndPoolRenderAStripRight) {
   const ImageRGBA ref = whole(ph.volume, shell, cam, p);
   const std::uint64_t quarter = ph.volume.byteSize() / 4;
   PyramidSource src(ph.volume, 3, 16);
-  auto need = VolumeStreamer::planRegion(src, region(shell, p), options(ph.volume, 16, 0, 0),
+  auto need = VolumeStreamer::planRegion(src, region(shell, p), options(16, 0, 0),
                                          ~VkDeviceSize(0));
   ASSERT_TRUE(need.ok());
   std::printf("  strip: level 0 %zu bricks, coarse %zu\n", need->drawn.size(), need->coarse.size());
   auto s = VolumeStreamer::create(*renderer_, src, region(shell, p),
-                                  options(ph.volume, 16, quarter, quarter));
+                                  options(16, quarter, quarter));
   ASSERT_TRUE(s.ok()) << s.error().message();
   ASSERT_TRUE(renderer_->setShell(shell).ok());
   EXPECT_EQ((*s)->plan().drawnLevel, 0);
@@ -187,7 +186,7 @@ TEST_F(VolumeStreamerTest, PoolTooSmallForLevelZeroDrawsLevelOne) {
   Shell shell = phantomShell(ph);
   const RenderParams p = phantomParams(ph, RenderMode::Dvr);
   PyramidSource src(ph.volume, 3, 32);
-  const StreamerOptions o = options(ph.volume, 16, 64 << 20, 0);
+  const StreamerOptions o = options(16, 64 << 20, 0);
   auto level0 = VolumeStreamer::planRegion(src, region(shell, p), o, ~VkDeviceSize(0));
   ASSERT_TRUE(level0.ok());
   // Half of level 0's need: level 1 fits.
@@ -222,7 +221,7 @@ TEST_F(VolumeStreamerTest, GrownRegionStreamsTheNewBricks) {
   const Camera cam = fitCamera(wide, 64);
   const ImageRGBA ref = whole(ph.volume, wide, cam, p);
   PyramidSource src(ph.volume, 3, 16);
-  StreamerOptions o = options(ph.volume, 16, 64 << 20, 64 << 20);
+  StreamerOptions o = options(16, 64 << 20, 64 << 20);
   auto s = VolumeStreamer::create(*renderer_, src, region(narrow, p), o);
   ASSERT_TRUE(s.ok()) << s.error().message();
   ASSERT_TRUE(renderer_->setShell(wide).ok());
@@ -243,7 +242,7 @@ TEST_F(VolumeStreamerTest, PumpStopsAtItsTimeBudget) {
   Shell shell = Shell::build(strip(ph.mesh, 0.2), ph.meta.front, ph.meta.back);
   const RenderParams p = phantomParams(ph, RenderMode::Dvr);
   PyramidSource src(ph.volume, 3, 16);
-  StreamerOptions o = options(ph.volume, 16, 64 << 20, 64 << 20);
+  StreamerOptions o = options(16, 64 << 20, 64 << 20);
   o.buildSecondsPerPump = 1e-9;
   auto s = VolumeStreamer::create(*renderer_, src, region(shell, p), o);
   ASSERT_TRUE(s.ok()) << s.error().message();
@@ -276,7 +275,7 @@ TEST_F(VolumeStreamerTest, ChunksInTheViewAreReadFirst) {
   cam.eye.x = cam.target.x = x;
   PyramidSource src(ph.volume, 3, 16);
   src.setGate(false);
-  StreamerOptions o = options(ph.volume, 16, 64 << 20, 64 << 20);
+  StreamerOptions o = options(16, 64 << 20, 64 << 20);
   o.loaderThreads = 1;
   auto s = VolumeStreamer::create(*renderer_, src, region(shell, p), o);
   ASSERT_TRUE(s.ok()) << s.error().message();

@@ -47,6 +47,24 @@ TEST(FramesRobustness, ZeroAreaFaceAndIsolatedNormal) {
   EXPECT_NEAR(glm::length(s.normals[4] - glm::dvec3(0, 0, 1)), 0.0, 1e-12);
 }
 
+TEST(FramesRobustness, CancellingNormalsFallBack) {
+  // A strip folded by 180 degrees along u = 0.5 (the right half lies on the
+  // left one, facing the other way), then rotated: the fold line's incident
+  // normals cancel to rounding noise (~1e-16 of their weights), which is no
+  // direction, and must take the fallback (an absolute 1e-300 threshold
+  // took the noise for a normal).
+  std::mt19937 rng(7);
+  const glm::dmat3 rot = test::randomRotation(rng);
+  MeshPair m = gridPair(4, 2, 1.0, 0.5, [&](double u, double v) {
+    return rot * glm::dvec3(std::min(u, 1.0 - u) + 0.1, v + 0.2, 0.3);
+  });
+  Shell s = Shell::build(m, 1, 1);
+  expectValidFrames(s);
+  EXPECT_GE(s.fallbacks[Fallback::IsolatedNormal], 3u) << "the three vertices on the fold";
+  // Away from the fold the normal is the faces' (left half +z, rotated).
+  EXPECT_NEAR(glm::length(s.normals[0] - rot * glm::dvec3(0, 0, 1)), 0.0, 1e-9);
+}
+
 TEST(FramesRobustness, CollinearRing) {
   // A vertex whose only face is a sliver in M_flat: its 1-ring is collinear
   // and the frame operator S is singular.

@@ -6,6 +6,7 @@
 #include "Commands.hpp"
 #include "SceneInputs.hpp"
 #include "Streaming.hpp"
+#include "ViewOptions.hpp"
 #include "scene/Curvature.hpp"
 #include "scene/Residency.hpp"
 #include "scene/Shell.hpp"
@@ -55,6 +56,32 @@ void printShellBricks(const VolumeSource& src, const Shell& shell) {
   }
 }
 
+// The values the thin view samples around M_curv and the transfer-function
+// defaults render/desktop/xr derive from them (ViewOptions' dataWindow).
+void printSamples(const LoadedScene& scene, double front, double back) {
+  if (scene.meta) return;  // the demos bring their own settings
+  const DataWindow w = dataWindow(scene, front, back);
+  std::printf("shell samples (M_curv -%g .. +%g mm along the face normals)\n", front, back);
+  if (!w.stats.empty() || w.stats.nonFinite > 0) {
+    const SampleStats& s = w.stats;
+    std::printf("  samples      %llu finite, %llu non-finite\n",
+                static_cast<unsigned long long>(s.samples),
+                static_cast<unsigned long long>(s.nonFinite));
+    if (!s.empty())
+      std::printf("  percentiles  1%%: %g  50%%: %g  99.5%%: %g  (min %g, max %g)\n", s.p01, s.p50,
+                  s.p995, s.min, s.max);
+  } else if (scene.source) {
+    std::printf("  not sampled  (read lazily: nothing is read by check)\n");
+  } else if (sceneType(scene) == VoxelType::U8) {
+    std::printf("  not sampled  (uint8: the value range rule)\n");
+  } else {
+    std::printf("  none         (no face of M_curv meets the volume)\n");
+  }
+  std::printf("  default TF   %g .. %g, iso %g (%s)\n", w.tfMin, w.tfMax, w.iso,
+              w.fromSamples ? "1st to 99.5th percentile of the samples"
+                            : "a quarter into the value range .. its maximum");
+}
+
 }  // namespace
 
 CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g) {
@@ -92,6 +119,9 @@ CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g) {
       std::printf("  spacing      %g, %g, %g mm\n", s.x, s.y, s.z);
       std::printf("  origin       %g, %g, %g mm\n", org.x, org.y, org.z);
       std::printf("  value range  %g .. %g\n", vmin, vmax);
+      if (v.type() == VoxelType::F32)
+        std::printf("  non-finite   %zu voxels (NaN/Inf: missing data, transparent)\n",
+                    v.nonFiniteCount());
     }
     MeshTopology topo = analyseTopology(scene->mesh.curved.size(), scene->mesh.faces);
     std::printf("meshes %s, %s\n", scene->curvedName.c_str(), scene->flatName.c_str());
@@ -101,6 +131,8 @@ CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g) {
     double front = o->front, back = o->back;
     if (scene->meta && cmd->count("--front") == 0) front = scene->meta->front;
     if (scene->meta && cmd->count("--back") == 0) back = scene->meta->back;
+    printSamples(*scene, front, back);
+    const Placement pl = meshPlacement(o->inputs, *scene);  // before the mesh moves
     Shell shell = Shell::build(std::move(scene->mesh), front, back);
     std::printf("frame fallbacks (%llu in all)\n",
                 static_cast<unsigned long long>(shell.fallbacks.total()));
@@ -133,9 +165,20 @@ CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g) {
     std::printf("  volume box   [%g, %g, %g] .. [%g, %g, %g] mm\n", vlo.x, vlo.y, vlo.z, vhi.x,
                 vhi.y, vhi.z);
     std::printf("  inside       %.1f%% of the M_curv box\n", 100.0 * frac);
-    if (frac <= 0.0)
-      return badInput(scene->curvedName,
-                      "M_curv lies entirely outside the volume (check --mesh-units)");
+    std::printf("  vertices     %.1f%% inside the voxel box\n", 100.0 * pl.inside);
+    std::string hint = " (check --mesh-units and --mesh-space)";
+    if (!pl.flag.empty()) {
+      std::printf("  placement    with %s %.1f%% of the vertices would be inside\n",
+                  pl.flag.c_str(), 100.0 * pl.insideWithFlag);
+      hint = "; with " + pl.flag + " " + std::to_string(int(std::lround(100.0 * pl.insideWithFlag))) +
+             "% would be";
+    }
+    if (frac <= 0.0 || pl.inside <= 0.0)
+      return badInput(scene->curvedName, "M_curv lies entirely outside the volume" + hint);
+    if (pl.inside < 0.5 && !g.quiet)
+      std::fprintf(stderr, "warning: only %.1f%% of M_curv's vertices lie inside the volume%s\n",
+                   100.0 * pl.inside,
+                   pl.flag.empty() ? "" : (" (try " + pl.flag + ")").c_str());
     if (frac < 0.999 && !g.quiet)
       std::fprintf(stderr, "warning: part of M_curv lies outside the volume\n");
     return 0;

@@ -2,6 +2,7 @@
 // callback that runs it. Callbacks return the exit code or an Error.
 #pragma once
 
+#include <filesystem>
 #include <functional>
 #include <string>
 
@@ -21,6 +22,18 @@ using CommandRun = std::function<Result<int>()>;
 // An image file a command will write, checked before any work: a .png name
 // (PNG is what is written), in a folder that exists, not a folder itself.
 Result<void> checkPngOutput(const std::string& path, const std::string& option);
+
+// Results are made beside their place and moved into it when complete, so
+// an error or Ctrl+C leaves nothing half-written. normalOut: OUT without
+// trailing separators ("a.zarr/" names a.zarr); sibling: OUT + what + pid.
+std::filesystem::path normalOut(const std::string& text);
+std::filesystem::path sibling(const std::filesystem::path& out, const char* what);
+// Moves the finished tmp to out, replacing what was there (a store).
+Result<void> moveIntoPlace(const std::filesystem::path& tmp, const std::filesystem::path& out);
+// Moves a finished export folder to out: renamed when out does not exist,
+// else its files replace theirs (layers/: the numbered layers only), and
+// the user's other files in out stay.
+Result<void> publishExport(const std::filesystem::path& staging, const std::filesystem::path& out);
 
 CommandRun addRenderCommand(CLI::App& app, const GlobalOptions& g);
 CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g);

@@ -22,19 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// OUT without trailing separators ("a.zarr/" names a.zarr).
-fs::path normalOut(const std::string& text) {
-  fs::path p(text);
-  while (p.has_relative_path() && p.filename().empty()) p = p.parent_path();
-  return p;
-}
-
-fs::path sibling(const fs::path& out, const char* what) {
-  fs::path p = out;
-  p += std::string(what) + std::to_string(::getpid());
-  return p;
-}
-
 Result<std::unique_ptr<VolumeSource>> openInput(const std::string& in, const std::vector<int>& dims,
                                                 const std::string& type,
                                                 const std::vector<double>& spacing) {
@@ -53,26 +40,6 @@ Result<std::unique_ptr<VolumeSource>> openInput(const std::string& in, const std
   auto volume = loadVolume(in, load);
   if (!volume.ok()) return volume.error();
   return makeMemorySource(std::move(volume).value(), glm::ivec3(64), in);
-}
-
-// Moves the finished temporary store to out, replacing what was there.
-Result<void> moveIntoPlace(const fs::path& tmp, const fs::path& out) {
-  std::error_code ec;
-  fs::path old;
-  if (fs::symlink_status(out, ec).type() != fs::file_type::not_found) {
-    old = sibling(out, ".old-");
-    fs::remove_all(old, ec);
-    fs::rename(out, old, ec);
-    if (ec) return ioError(out.string(), "cannot replace: " + ec.message());
-  }
-  fs::rename(tmp, out, ec);
-  if (ec) {
-    std::error_code back;
-    if (!old.empty()) fs::rename(old, out, back);
-    return ioError(out.string(), "cannot rename the finished store into place: " + ec.message());
-  }
-  if (!old.empty()) fs::remove_all(old, ec);
-  return {};
 }
 
 }  // namespace

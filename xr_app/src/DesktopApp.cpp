@@ -70,7 +70,7 @@ Result<void> DesktopApp::init() {
   if (!renderer) return renderer.error();
   renderer_ = std::move(*renderer);
   if (data_.scene.source) {
-    auto so = streamerOptions(options_.streaming, data_.scene);
+    auto so = streamerOptions(options_.streaming);
     if (!so) return so.error();
     *so = interactiveOptions(*so);
     auto s = gpu::VolumeStreamer::create(*renderer_, *data_.scene.source,

@@ -11,6 +11,7 @@
 #include "Progress.hpp"
 #include "SceneInputs.hpp"
 #include "SessionScene.hpp"
+#include "StopSignals.hpp"
 #include "ViewOptions.hpp"
 #include "scene/LayerExport.hpp"
 #include "scene/Mesh.hpp"
@@ -103,22 +104,35 @@ CommandRun addExportCommand(CLI::App& app, const GlobalOptions& g) {
     const bool fromSession = sessionShell.has_value();
     for (const auto& w : scene->warnings)
       if (!g.quiet) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    // Everything is written into a sibling folder and moved into --out when
+    // complete: an error or Ctrl+C leaves --out as it was.
+    StopSignals signals;
     std::error_code ec;
-    fs::create_directories(o->out, ec);
-    if (ec) return ioError(o->out, "cannot create the folder: " + ec.message());
+    const fs::path out = normalOut(o->out);
+    if (fs::exists(out, ec) && !fs::is_directory(out, ec))
+      return badInput(out.string(), "exists and is not a folder");
+    const fs::path staging = sibling(out, ".tmp-");
+    fs::remove_all(staging, ec);
+    fs::create_directories(staging, ec);
+    if (ec) return ioError(out.string(), "cannot create the folder: " + ec.message());
+    auto publish = [&](Result<void> written) -> Result<void> {
+      if (written.ok()) written = publishExport(staging, out);
+      fs::remove_all(staging, ec);
+      return written;
+    };
 
     if (obj) {
-      fs::path file = fs::path(o->out) / "mesh.obj";
       std::vector<glm::dvec2> uv = normalisedUV(scene->mesh.flat);
-      TV_TRY(writeMesh(file, scene->mesh.curved, scene->mesh.faces, &uv));
+      TV_TRY(publish(writeMesh(staging / "mesh.obj", scene->mesh.curved, scene->mesh.faces, &uv)));
       if (!g.quiet)
-        std::fprintf(stderr, "wrote %s (M_curv, M_flat as UVs in [0, 1])\n", file.string().c_str());
+        std::fprintf(stderr, "wrote %s (M_curv, M_flat as UVs in [0, 1])\n",
+                     (out / "mesh.obj").string().c_str());
       return 0;
     }
 
     o->view.fit = true;
     auto view = resolveView(o->view, *scene);
-    if (!view.ok()) return view.error();
+    if (!view.ok()) return publish(view.error()).error();
     Shell shell = sessionShell ? std::move(*sessionShell)
                                : Shell::build(std::move(scene->mesh), view->front, view->back);
     LayerExportOptions lo;
@@ -126,11 +140,24 @@ CommandRun addExportCommand(CLI::App& app, const GlobalOptions& g) {
     lo.width = view->camera.width;
     lo.height = view->camera.height;
     lo.threads = o->threads;
-    Progress progress("export", g.quiet);
-    lo.progress = [&](double f) { progress.update(f); };
-    auto files = exportSurfaceVolume(scene->volume, shell, view->params, lo, o->out);
-    if (!files.ok()) return files.error();
-    progress.finish();
+    lo.cancel = &stopRequested();
+    Result<LayerExportFiles> files = Error{};
+    {
+      Progress progress("export", g.quiet);
+      lo.progress = [&](double f) { progress.update(f); };
+      files = exportSurfaceVolume(scene->volume, shell, view->params, lo, staging);
+      progress.finish();
+    }
+    if (stopRequested()) {
+      fs::remove_all(staging, ec);
+      std::fprintf(stderr, "error: %s: interrupted; nothing was written\n", out.string().c_str());
+      return 130;
+    }
+    if (!files.ok()) return publish(files.error()).error();
+    TV_TRY(publish({}));
+    files->layerFolder = out / files->layerFolder.filename();
+    files->mask = out / files->mask.filename();
+    files->render = out / files->render.filename();
     if (!g.quiet) {
       char lengths[96];
       if (fromSession)

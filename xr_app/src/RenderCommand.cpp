@@ -118,7 +118,7 @@ Result<std::optional<Images>> renderGpu(const LoadedScene& scene, const Shell& s
   if (!renderer) return fallBack(renderer.error());
   std::unique_ptr<gpu::VolumeStreamer> streamer;
   if (scene.source) {
-    auto so = streamerOptions(backend.streaming, scene);
+    auto so = streamerOptions(backend.streaming);
     if (!so) return so.error();
     auto s = gpu::VolumeStreamer::create(**renderer, *scene.source,
                                          streamRegion(shell, view.params, view.context), *so);

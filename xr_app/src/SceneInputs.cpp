@@ -151,13 +151,14 @@ Volume geometryOnly(const VolumeSource& source) {
 
 // A streamed source's value range for the view's defaults: its coarsest
 // level read whole when that is small, else the voxel type's range.
-Result<std::pair<double, double>> coarsestRange(VolumeSource& source) {
+Result<std::pair<double, double>> coarsestRange(VolumeSource& source, Volume& coarsest) {
   constexpr std::uint64_t kSmall = std::uint64_t(64) << 20;
   const int top = source.levelCount() - 1;
   if (source.level(top).voxelCount() * bytesPerVoxel(source.type()) <= kSmall) {
     auto v = source.readLevel(top, kSmall);
     if (!v) return v.error();
-    return v->valueRange();
+    coarsest = std::move(*v);
+    return coarsest.valueRange();
   }
   switch (source.type()) {
     case VoxelType::U8:
@@ -219,7 +220,7 @@ Result<LoadedScene> loadSceneData(const SceneInputOptions& o) {
       if (shouldStream(**source, o.streaming, budget)) {
         s.source = std::move(source).value();
         s.volume = geometryOnly(*s.source);
-        auto range = coarsestRange(*s.source);
+        auto range = coarsestRange(*s.source, s.coarsest);
         if (!range) return range.error();
         s.sourceRange = *range;
       }
@@ -262,12 +263,14 @@ double insideFraction(const LoadedScene& s, const std::vector<glm::dvec3>& pts) 
   return double(n) / double(pts.size());
 }
 
-// M_curv mostly or wholly outside the volume: which flag would place it
-// (RAS written as LPS, or voxel indices read as mm, or the other way).
-Result<void> checkPlacement(const SceneInputOptions& o, LoadedScene& s) {
+}  // namespace
+
+Placement meshPlacement(const SceneInputOptions& o, const LoadedScene& s) {
   const auto& pts = s.mesh.curved;
+  Placement out;
   const double f = insideFraction(s, pts);
-  if (f >= 0.5) return {};
+  out.inside = f;
+  if (f >= 0.5) return out;
   struct Alternative {
     std::string flag;
     std::vector<glm::dvec3> pts;
@@ -286,16 +289,32 @@ Result<void> checkPlacement(const SceneInputOptions& o, LoadedScene& s) {
     for (auto& p : physical.pts) p = s.volume.physicalToIndex(p);
     alts.push_back(std::move(physical));
   }
-  std::string hint;
   double best = f;
   for (const Alternative& a : alts) {
     const double g = insideFraction(s, a.pts);
     if (g >= 0.9 && g > best) {
       best = g;
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "; with %s %.0f%% would be", a.flag.c_str(), 100.0 * g);
-      hint = buf;
+      out.flag = a.flag;
+      out.insideWithFlag = g;
     }
+  }
+  return out;
+}
+
+namespace {
+
+// M_curv mostly or wholly outside the volume: which flag would place it
+// (RAS written as LPS, or voxel indices read as mm, or the other way).
+Result<void> checkPlacement(const SceneInputOptions& o, LoadedScene& s) {
+  const Placement pl = meshPlacement(o, s);
+  const double f = pl.inside;
+  if (f >= 0.5) return {};
+  std::string hint;
+  if (!pl.flag.empty()) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "; with %s %.0f%% would be", pl.flag.c_str(),
+                  100.0 * pl.insideWithFlag);
+    hint = buf;
   }
   char buf[200];
   std::snprintf(buf, sizeof buf, "%.1f%% of M_curv's vertices lie inside the volume", 100.0 * f);
@@ -324,6 +343,15 @@ bool shouldStream(const VolumeSource& source, const std::string& mode,
   const std::uint64_t bytes = source.level(0).voxelCount() * bytesPerVoxel(source.type());
   const bool remote = source.name().rfind("http://", 0) == 0 || source.name().rfind("https://", 0) == 0;
   return remote || bytes > kWholeVolumeBytes || bytes > memoryBudget;
+}
+
+const Volume* sampledVolume(const LoadedScene& s) {
+  const Volume& v = s.source ? s.coarsest : s.volume;
+  return v.empty() ? nullptr : &v;
+}
+
+VoxelType sceneType(const LoadedScene& s) {
+  return s.source ? s.source->type() : s.volume.type();
 }
 
 std::pair<double, double> sceneValueRange(const LoadedScene& s) {

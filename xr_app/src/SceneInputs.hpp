@@ -64,6 +64,9 @@ struct LoadedScene {
   // A streamed source's value range: its coarsest level's (read whole when
   // small), else the voxel type's.
   std::pair<double, double> sourceRange{0.0, 1.0};
+  // A streamed source's coarsest level when it was read for that range
+  // (at most 64 MiB), else empty: the transfer function's defaults sample it.
+  Volume coarsest;
   MeshPair mesh;
   std::optional<PhantomMeta> meta;  // demo data only
   std::string volumeName, curvedName, flatName;
@@ -73,6 +76,17 @@ struct LoadedScene {
 // Loads the demo or the files; one Error on anything wrong. Without a volume
 // (needVolume false and no --volume), scene.volume stays empty.
 Result<LoadedScene> loadScene(const SceneInputOptions& o);
+
+// How much of M_curv (its vertices) lies inside the volume's voxel box and,
+// when less than half does, the flag that would place at least 90 % of it
+// (RAS written as LPS: --mesh-space; voxel indices read as mm or the other
+// way: --mesh-units), if one does.
+struct Placement {
+  double inside = 1.0;        // share of the vertices inside
+  std::string flag;           // "" or e.g. "--mesh-space ras"
+  double insideWithFlag = 0;  // the share with that flag
+};
+Placement meshPlacement(const SceneInputOptions& o, const LoadedScene& s);
 
 // Whether openVolumeSource's source is streamed rather than read whole:
 // mode "on"; "auto" for a remote store or a level 0 above
@@ -84,6 +98,10 @@ constexpr std::uint64_t kWholeVolumeBytes = std::uint64_t(1) << 30;
 // The scene's value range and dimensions, streamed or in core (a streamed
 // scene's volume has level 0's placement and spacing, not its dims).
 std::pair<double, double> sceneValueRange(const LoadedScene& s);
+VoxelType sceneType(const LoadedScene& s);
+// The voxels in memory: the volume, or a streamed source's coarsest level
+// (nullptr when neither is at hand).
+const Volume* sampledVolume(const LoadedScene& s);
 glm::ivec3 sceneDims(const LoadedScene& s);
 // The physical bounds of the corners of the voxel-centre box.
 void sceneVoxelBox(const LoadedScene& s, glm::dvec3& lo, glm::dvec3& hi);

@@ -42,7 +42,7 @@ Result<std::uint64_t> sizeOption(const std::string& name, const std::string& tex
 
 }  // namespace
 
-Result<gpu::StreamerOptions> streamerOptions(const StreamingOptions& o, const LoadedScene& scene) {
+Result<gpu::StreamerOptions> streamerOptions(const StreamingOptions& o) {
   gpu::StreamerOptions so;
   auto cache = sizeOption("--cache-memory", o.cacheMemory);
   if (!cache) return cache.error();
@@ -50,7 +50,6 @@ Result<gpu::StreamerOptions> streamerOptions(const StreamingOptions& o, const Lo
   if (!gpuBytes) return gpuBytes.error();
   so.cacheBytes = *cache;
   so.gpuMemory = *gpuBytes;
-  std::tie(so.valueMin, so.valueMax) = sceneValueRange(scene);
   return so;
 }
 

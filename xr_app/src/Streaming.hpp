@@ -25,8 +25,8 @@ struct StreamingOptions {
 // batch: render's --max-wait too.
 void addStreamingOptions(CLI::App& cmd, StreamingOptions& o, bool batch);
 
-// The streamer's settings: budgets, and the value range of the scene.
-Result<gpu::StreamerOptions> streamerOptions(const StreamingOptions& o, const LoadedScene& scene);
+// The streamer's settings: the cache and pool budgets.
+Result<gpu::StreamerOptions> streamerOptions(const StreamingOptions& o);
 
 // What the views sample: the shell's set for the params' mode (and the
 // crop box of a classical view).

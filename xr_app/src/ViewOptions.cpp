@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <tuple>
 
 #include "scene/Curvature.hpp"
 #include "scene/Flatten.hpp"
@@ -118,6 +119,22 @@ glm::dvec3 vec3(const std::vector<double>& v) {
 
 }  // namespace
 
+DataWindow dataWindow(const LoadedScene& scene, double front, double back) {
+  DataWindow w;
+  const auto [vmin, vmax] = sceneValueRange(scene);
+  w.tfMin = vmin + 0.25 * (vmax - vmin);
+  w.tfMax = vmax;
+  w.iso = 0.5 * (vmin + vmax);
+  const Volume* v = sampledVolume(scene);
+  if (sceneType(scene) == VoxelType::U8 || !v) return w;
+  w.stats = shellSampleStats(*v, scene.mesh.curved, scene.mesh.faces, front, back);
+  if (w.stats.empty()) return w;
+  std::tie(w.tfMin, w.tfMax) = percentileWindow(w.stats);
+  w.iso = 0.5 * (w.tfMin + w.tfMax);
+  w.fromSamples = true;
+  return w;
+}
+
 Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene) {
   auto config = loadRenderConfig(o.configFile);
   if (!config.ok()) return config.error();
@@ -134,14 +151,15 @@ Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene)
     preset = it->second;
   }
   const PhantomMeta* meta = scene.meta ? &*scene.meta : nullptr;
-  auto [vmin, vmax] = sceneValueRange(scene);
   double minSpacing = scene.volume.minSpacing();
+  r.front = o.front.value_or(meta ? meta->front : 2.0 * minSpacing);
+  r.back = o.back.value_or(meta ? meta->back : 2.0 * minSpacing);
   p.mode = !o.mode.empty() ? *parseRenderMode(o.mode) : (meta ? meta->mode : RenderMode::Dvr);
-  p.tfMin = o.tfMin.value_or(preset ? preset->tfMin
-                             : meta ? meta->tfMin
-                                    : vmin + 0.25 * (vmax - vmin));
-  p.tfMax = o.tfMax.value_or(preset ? preset->tfMax : meta ? meta->tfMax : vmax);
-  p.iso = o.iso.value_or(meta ? meta->iso : 0.5 * (vmin + vmax));
+  const bool derived = !meta && !(o.tfMin && o.tfMax && o.iso);
+  const DataWindow data = derived ? dataWindow(scene, r.front, r.back) : DataWindow{};
+  p.tfMin = o.tfMin.value_or(preset ? preset->tfMin : meta ? meta->tfMin : data.tfMin);
+  p.tfMax = o.tfMax.value_or(preset ? preset->tfMax : meta ? meta->tfMax : data.tfMax);
+  p.iso = o.iso.value_or(meta ? meta->iso : data.iso);
   if (!(p.tfMax > p.tfMin))
     return badInput("--tf-max", "must be greater than --tf-min (" + std::to_string(p.tfMin) + ")");
   p.stepVoxels = o.step.value_or(config->stepVoxels);
@@ -156,8 +174,6 @@ Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene)
     return badInput("--preintegrated", "only applies to --mode dvr");
   if (o.constantThickness && o.context)
     return badInput("--constant-thickness", "only applies to the thin view; drop --context");
-  r.front = o.front.value_or(meta ? meta->front : 2.0 * minSpacing);
-  r.back = o.back.value_or(meta ? meta->back : 2.0 * minSpacing);
   r.context = o.context;
   r.overlay = o.overlay;
   r.clampCrossing = o.clampCrossing;

@@ -12,6 +12,7 @@
 #include "SceneInputs.hpp"
 #include "scene/Camera.hpp"
 #include "scene/RenderParams.hpp"
+#include "scene/ValueStats.hpp"
 
 namespace thinvol::app {
 
@@ -41,6 +42,18 @@ struct ViewOptions {
 };
 
 void addViewOptions(CLI::App& cmd, ViewOptions& o);
+
+// The transfer function's defaults derived from the data. uint8 volumes:
+// [min + (max - min) / 4, max], iso at mid-range (the phantoms' habit).
+// 16-bit and float volumes: the 1st to 99.5th percentile of the values the
+// thin view samples around M_curv (scene/ValueStats.hpp), iso in the middle
+// of that window; the value range rule when nothing could be sampled.
+struct DataWindow {
+  double tfMin = 0.0, tfMax = 1.0, iso = 0.5;
+  bool fromSamples = false;  // the percentile rule
+  SampleStats stats;         // what was sampled (empty for uint8)
+};
+DataWindow dataWindow(const LoadedScene& scene, double front, double back);
 
 struct ResolvedView {
   RenderParams params;

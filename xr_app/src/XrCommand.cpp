@@ -197,7 +197,7 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     // follows the shell after edits, at most every two seconds.
     std::unique_ptr<gpu::VolumeStreamer> streamer;
     if (scene.source) {
-      auto so = streamerOptions(o->streaming, scene);
+      auto so = streamerOptions(o->streaming);
       if (!so) return so.error();
       *so = interactiveOptions(*so);
       auto s = gpu::VolumeStreamer::create(**renderer, *scene.source,

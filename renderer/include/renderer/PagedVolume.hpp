@@ -36,7 +36,6 @@ struct MarchUniforms;
 struct PagedVolumeDesc {
   std::vector<SourceLevel> levels;  // level 0 the finest; at most PagedVolume::kMaxLevels
   VoxelType type = VoxelType::U8;
-  double valueMin = 0.0, valueMax = 1.0;  // the data's range (pre-integration)
   int brickSize = 32;                     // B
   VkDeviceSize poolBytes = 0;             // 0: RendererOptions::gpuMemory
   VkDeviceSize uploadBytesPerFrame = 0;   // 0: RendererOptions::uploadBytesPerFrame

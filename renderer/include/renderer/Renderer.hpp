@@ -80,6 +80,9 @@ struct GpuRenderStats {
   double gpuMs = -1.0;  // the frame's passes between timestamps (a reused frame: the last
                         // render's); negative if unsupported
   PagedFrameStats paged;
+  // Pixels whose march skipped empty bricks (either volume kind; a reused
+  // frame: the last render's). Zero with skipping off, and the image the same.
+  std::uint64_t skippingPixels = 0;
 };
 
 class CompositePass;
@@ -157,6 +160,7 @@ struct FrameStats {
   // box, the crop box's outline, the pedestal): false, the thin frame alone.
   bool miniatureComposited = false;
   PagedFrameStats paged;  // a reused frame: the last render's
+  std::uint64_t skippingPixels = 0;  // as GpuRenderStats::skippingPixels
 };
 
 class Renderer {
@@ -243,6 +247,7 @@ class Renderer {
   VkDeviceSize gpuMemory_ = 0, uploadBytesPerFrame_ = 0;
   VkDeviceSize uploadedThisFrame_ = 0;
   PagedFrameStats lastPaged_;
+  std::uint64_t lastSkipping_ = 0;
   std::optional<ShellGeometry> shell_;
   std::optional<OffscreenTarget> target_;
   std::unique_ptr<ExternalTargetPass> external_;

@@ -55,9 +55,6 @@ struct StreamerOptions {
   // And the time one pump() spends building bricks (> 0: it stops after the
   // brick that passes it; the coarsest level is not held to either limit).
   double buildSecondsPerPump = 0.0;
-  // The data's value range (pre-integration tables), e.g. the coarsest
-  // level's.
-  double valueMin = 0.0, valueMax = 1.0;
 };
 
 struct StreamProgress {

@@ -73,20 +73,23 @@ class VolumeTexture {
   // one that differs from the current (dvr with p.preintegrated), and fills
   // the uniforms the march reads (skipping, pieces, table, thickness).
   void prepare(const RenderParams& p, double minSpacing, MarchUniforms& u);
-  // Everything the passes bind (bindings 10 and 11: stand-ins).
+  // Everything the passes bind (binding 10: a stand-in).
   VolumeBinding binding() const;
+  // The feedback counters (x: 0, y: pixels whose march skipped empty
+  // bricks): zeroed before a frame, read after it.
+  Buffer& feedbackBuffer() { return feedback_; }
 
  private:
   std::vector<GpuImage> pieces_;
   DeviceHandle<VkSampler> sampler_;
   Buffer bricks_;
-  Buffer noPages_;  // bindings 10 and 11 of the paged variant, unread
+  Buffer noPages_;   // binding 10 of the paged variant, unread
+  Buffer feedback_;  // binding 11: the frame's skipping count
   Buffer table_;    // host-visible: rewritten when the transfer function changes
   PreintegrationTable tableCpu_;
   glm::ivec3 dims_{0}, pieceGrid_{1}, pieceCells_{1};
   glm::ivec3 brickCount_{0};
   int brickSize_ = 16;
-  double valueMin_ = 0.0, valueMax_ = 1.0;
   float valueScale_ = 1.0f;
   bool hardwareFilter_ = true;
 };

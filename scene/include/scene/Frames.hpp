@@ -65,6 +65,9 @@ struct FrameTolerances {
   double singularFrame = 1e-8;    // det(S) / (trace(S)/2)^2 below this: collinear ring
   double parallelTangent = 1e-6;  // |x'| / |x̂| below this: x̂ parallel to n
   double zeroNormal = 1e-3;       // |interpolated n| below this: fold fallback
+  // |angle-weighted normal sum| / (sum of the angles) below this: the
+  // incident normals cancel (a vertex on a 180-degree fold), no direction.
+  double cancelledNormal = 1e-9;
 };
 
 // Angle-weighted vertex normals (Thürmer & Wüthrich 1998) of M_curv.

@@ -4,6 +4,8 @@
 // over the `--fit` view of M_flat, plus the rendered flat image.
 #pragma once
 
+#include <atomic>
+
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -31,7 +33,7 @@ inline double layerOffset(int k, int layers, double front, double back) {
 // volumes keep their raw values (trilinear samples rounded); int16 and
 // float32 volumes map their value range [min, max] linearly onto 0..65535.
 // Samples outside the box spanned by the voxel centres (where the renderer
-// clips its segments) are 0.
+// clips its segments) and non-finite samples (missing data) are 0.
 struct LayerValueMap {
   double offset = 0.0, scale = 1.0;  // stored = round(clamp((v - offset) * scale))
   static LayerValueMap forVolume(const Volume& volume);
@@ -49,6 +51,9 @@ struct LayerExportOptions {
   int width = 0, height = 0;             // height 0: from M_flat's aspect (Camera::fitHeight)
   int threads = 0;                       // 0: hardware concurrency
   std::function<void(double)> progress;  // finished fraction of rows; may be empty
+  // Set (e.g. by SIGINT): the remaining rows are skipped and
+  // exportSurfaceVolume fails with "interrupted" before writing anything.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 // The `--fit` camera of M_flat at the options' size.
@@ -64,6 +69,10 @@ struct LayerExportFiles {
   int width = 0, height = 0, layers = 0;
   std::filesystem::path layerFolder, render, mask;
 };
+
+// The numbered layer files (00.tif, 01.tif, ...) of an earlier export in
+// folder, removed (other files stay).
+void removeLayerFiles(const std::filesystem::path& folder);
 
 // Writes into dir (created if missing), each file atomically:
 //   layers/00.tif .. layers/NN.tif  one 16-bit greyscale TIFF per layer

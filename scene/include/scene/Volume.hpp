@@ -78,9 +78,12 @@ class Volume {
   // in physical axes.
   glm::dvec3 gradientPhysical(glm::dvec3 p) const;
 
-  // Value range and brick grid; recompute after writing voxels.
+  // Value range (of the finite voxels), the count of non-finite ones (NaN,
+  // +-Inf: missing data, docs/formats.md) and the brick grid (whose ranges
+  // skip them too); recompute after writing voxels.
   void updateStatistics(int brickSize = 16);
   std::pair<double, double> valueRange() const { return {minValue_, maxValue_}; }
+  std::size_t nonFiniteCount() const { return nonFinite_; }
   const BrickGrid& bricks() const { return bricks_; }
 
  private:
@@ -94,6 +97,7 @@ class Volume {
   glm::dmat3 mInv_{1.0};  // its inverse
   double minValue_ = 0.0;
   double maxValue_ = 0.0;
+  std::size_t nonFinite_ = 0;
   BrickGrid bricks_;
 
   void updateMatrices();
