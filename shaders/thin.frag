@@ -1,7 +1,8 @@
 #version 450
 // Thin pass, fragment stage (paper Sect. 5.1): the interpolated frame C_p,
-// the transformed ray r = C_p r̄ (Eq. (7)), the segment [-front, back] along
-// it through the curved point (Eq. (8)), clipped to the volume and marched.
+// the transformed ray r = C_p r̄ (Eq. (7)), the segment [offset - front,
+// offset + back] along it through the curved point (Eq. (8)), clipped to the
+// volume and marched.
 // Mirrors renderThinCpu in scene/src/CpuRenderer.cpp.
 #extension GL_GOOGLE_include_directive : require
 #include "thin_common.glsl"
@@ -14,7 +15,7 @@ layout(location = 1) in vec3 vCurved;
 layout(location = 2) in vec3 vX;
 layout(location = 3) in vec3 vY;
 layout(location = 4) in vec3 vN;
-layout(location = 5) in vec2 vFrontBack;
+layout(location = 5) in vec3 vLengths;  // front, back, offset
 layout(location = 6) in vec4 vOverlay;
 layout(location = 7) flat in vec3 vN0;
 
@@ -40,13 +41,15 @@ void main() {
   vec3 r = normalize(cp * rbar);  // Eq. (7)
 
   Segment s;
-  s.anchorIdx = mat3(P.indexFromPhysical) * vCurved + P.originIndex.xyz;
+  float k = thicknessScale(dot(r, cp[2]));  // --constant-thickness, else 1
+  // Eq. (8): ℓ⁻ = offset - front, ℓ⁺ = offset + back, i.e. [-front, back]
+  // around the offset point p + offset r (renderThinCpu alike).
+  s.anchorIdx = mat3(P.indexFromPhysical) * (vCurved + (vLengths.z * k) * r) + P.originIndex.xyz;
   s.dirIdx = mat3(P.indexFromPhysical) * r;
   s.dir = r;
-  float k = thicknessScale(dot(r, cp[2]));  // --constant-thickness, else 1
-  s.front = max(0.0, vFrontBack.x * k);
-  s.back = max(0.0, vFrontBack.y * k);
-  float t0 = -s.front, t1 = s.back;  // Eq. (8): ℓ⁻ = -front, ℓ⁺ = back
+  s.front = max(0.0, vLengths.x * k);
+  s.back = max(0.0, vLengths.y * k);
+  float t0 = -s.front, t1 = s.back;
   vec4 c = vec4(0.0);
   if (clipToVolume(s, t0, t1)) c = marchSegment(s, t0, t1);
   // The per-vertex overlay, composited over the rendered colour.

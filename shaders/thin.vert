@@ -11,7 +11,7 @@ layout(location = 1) in vec3 inCurved;  // relative to the volume centre
 layout(location = 2) in vec3 inX;       // vertex frame C_v = {x, y, n}
 layout(location = 3) in vec3 inY;
 layout(location = 4) in vec3 inN;
-layout(location = 5) in vec2 inFrontBack;
+layout(location = 5) in vec3 inLengths;  // front, back, offset
 layout(location = 6) in vec4 inOverlay;
 
 layout(location = 0) out vec3 vFlat;
@@ -19,7 +19,7 @@ layout(location = 1) out vec3 vCurved;
 layout(location = 2) out vec3 vX;
 layout(location = 3) out vec3 vY;
 layout(location = 4) out vec3 vN;
-layout(location = 5) out vec2 vFrontBack;
+layout(location = 5) out vec3 vLengths;
 layout(location = 6) out vec4 vOverlay;
 // The provoking (first) vertex's normal: the last resort of the fold fallback.
 layout(location = 7) flat out vec3 vN0;
@@ -31,7 +31,7 @@ void main() {
   vX = inX;
   vY = inY;
   vN = inN;
-  vFrontBack = inFrontBack;
+  vLengths = inLengths;
   vOverlay = inOverlay;
   vN0 = inN;
 }

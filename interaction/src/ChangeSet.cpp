@@ -30,6 +30,7 @@ void ChangeSet::merge(const ChangeSet& later) {
       const VertexChange& l = later.changes[j++];
       c.frontAfter = l.frontAfter;
       c.backAfter = l.backAfter;
+      c.offsetAfter = l.offsetAfter;
       c.curvedAfter = l.curvedAfter;
       out.push_back(c);
     }

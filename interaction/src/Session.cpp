@@ -80,11 +80,16 @@ std::int64_t mtimeNs(const struct stat& st) {
 }
 
 // Shortest decimal that reads back as the same double (std::to_chars): the
-// ray lengths survive a save and a load bit for bit.
-std::string rayLengthsCsv(const std::vector<double>& front, const std::vector<double>& back) {
-  std::string s = "vertex,front,back\n";
-  s.reserve(s.size() + front.size() * 56);
-  char buf[96];
+// ray lengths survive a save and a load bit for bit. The offset column only
+// when some vertex has a non-zero offset (sessions without one are written
+// as before).
+std::string rayLengthsCsv(const std::vector<double>& front, const std::vector<double>& back,
+                          const std::vector<double>& offset) {
+  const bool withOffset =
+      std::any_of(offset.begin(), offset.end(), [](double o) { return o != 0.0; });
+  std::string s = withOffset ? "vertex,front,back,offset\n" : "vertex,front,back\n";
+  s.reserve(s.size() + front.size() * (withOffset ? 80 : 56));
+  char buf[128];
   for (std::size_t v = 0; v < front.size(); ++v) {
     char* p = buf;
     char* end = buf + sizeof buf;
@@ -93,21 +98,34 @@ std::string rayLengthsCsv(const std::vector<double>& front, const std::vector<do
     p = std::to_chars(p, end, front[v]).ptr;
     *p++ = ',';
     p = std::to_chars(p, end, back[v]).ptr;
+    if (withOffset) {
+      *p++ = ',';
+      p = std::to_chars(p, end, offset[v]).ptr;
+    }
     *p++ = '\n';
     s.append(buf, p);
   }
   return s;
 }
 
-// Strict: the exact header, then rows "v,front,back\n" with v = 0, 1, ... in
-// order, finite non-negative lengths, and a final newline.
+// Strict: the exact header, then rows "v,front,back\n" (or
+// "v,front,back,offset\n") with v = 0, 1, ... in order, finite non-negative
+// lengths, finite offsets, and a final newline.
 Result<void> parseRayLengths(const std::string& s, const std::string& where, std::size_t n,
-                             std::vector<double>& front, std::vector<double>& back) {
-  const std::string header = "vertex,front,back\n";
+                             std::vector<double>& front, std::vector<double>& back,
+                             std::vector<double>& offset) {
+  const std::string plain = "vertex,front,back\n", withOffset = "vertex,front,back,offset\n";
+  const bool hasOffset = s.compare(0, withOffset.size(), withOffset) == 0;
+  const std::string& header = hasOffset ? withOffset : plain;
+  const std::string row = hasOffset ? "expected 'vertex,front,back,offset'"
+                                    : "expected 'vertex,front,back'";
   if (s.compare(0, header.size(), header) != 0)
-    return badInput(where, "line 1: expected the header 'vertex,front,back'");
+    return badInput(where, "line 1: expected the header 'vertex,front,back' (or "
+                           "'vertex,front,back,offset')");
   front.assign(n, 0.0);
   back.assign(n, 0.0);
+  offset.assign(n, 0.0);
+  const int columns = hasOffset ? 3 : 2;
   const char* p = s.data() + header.size();
   const char* end = s.data() + s.size();
   for (std::size_t v = 0; v < n; ++v) {
@@ -117,19 +135,18 @@ Result<void> parseRayLengths(const std::string& s, const std::string& where, std
                                  std::to_string(n) + " vertices");
     std::uint64_t index = 0;
     auto r = std::from_chars(p, end, index);
-    if (r.ec != std::errc() || r.ptr == end || *r.ptr != ',')
-      return badInput(where, line + "expected 'vertex,front,back'");
+    if (r.ec != std::errc() || r.ptr == end || *r.ptr != ',') return badInput(where, line + row);
     if (index != v)
       return badInput(where, line + "vertex " + std::to_string(index) + " where vertex " +
                                  std::to_string(v) + " was expected (rows in vertex order)");
     p = r.ptr + 1;
-    for (int k = 0; k < 2; ++k) {
-      double& out = k == 0 ? front[v] : back[v];
+    for (int k = 0; k < columns; ++k) {
+      double& out = k == 0 ? front[v] : k == 1 ? back[v] : offset[v];
       auto d = std::from_chars(p, end, out);
-      char want = k == 0 ? ',' : '\n';
-      if (d.ec != std::errc() || d.ptr == end || *d.ptr != want)
-        return badInput(where, line + "expected 'vertex,front,back'");
-      if (!std::isfinite(out) || out < 0.0)
+      char want = k + 1 < columns ? ',' : '\n';
+      if (d.ec != std::errc() || d.ptr == end || *d.ptr != want) return badInput(where, line + row);
+      if (k == 2 && !std::isfinite(out)) return badInput(where, line + "offset must be finite");
+      if (k < 2 && (!std::isfinite(out) || out < 0.0))
         return badInput(where, line + (k == 0 ? "front" : "back") + " must be finite and >= 0");
       p = d.ptr + 1;
     }
@@ -264,8 +281,10 @@ Result<SessionInputFile> describeInputFile(const fs::path& path) {
 
 Result<void> saveSession(const fs::path& dir, const SessionSettings& settings,
                          const std::vector<glm::dvec3>& curved, const std::vector<Face>& faces,
-                         const std::vector<double>& front, const std::vector<double>& back) {
+                         const std::vector<double>& front, const std::vector<double>& back,
+                         const std::vector<double>& offset) {
   CHECK(front.size() == curved.size() && back.size() == curved.size());
+  CHECK(offset.empty() || offset.size() == curved.size());
   for (std::size_t v = 0; v < front.size(); ++v)
     CHECK_MSG(std::isfinite(front[v]) && std::isfinite(back[v]) && front[v] >= 0 && back[v] >= 0,
               "ray length of vertex " + std::to_string(v) + " is negative or not finite");
@@ -283,7 +302,7 @@ Result<void> saveSession(const fs::path& dir, const SessionSettings& settings,
   auto ply = readFileBytes(dir / kCurvedNext, std::uintmax_t(-1));
   if (!ply.ok()) return ply.error();
   index.files[kCurvedFile] = FileRecord{ply->size(), fnv1a64(ply->data(), ply->size())};
-  std::string csv = rayLengthsCsv(front, back);
+  std::string csv = rayLengthsCsv(front, back, offset);
   index.files[kRayLengthsFile] = FileRecord{csv.size(), fnv1a64(csv.data(), csv.size())};
   TV_TRY(writeBytesAtomically(dir / kRayLengthsNext, csv.data(), csv.size()));
   // The commit point: from here on the new state is the session.
@@ -298,7 +317,8 @@ Result<void> saveSession(const fs::path& dir, const SessionSettings& settings,
 }
 
 Result<void> saveSession(const fs::path& dir, const SessionSettings& settings, const Shell& shell) {
-  return saveSession(dir, settings, shell.mesh.curved, shell.mesh.faces, shell.front, shell.back);
+  return saveSession(dir, settings, shell.mesh.curved, shell.mesh.faces, shell.front, shell.back,
+                     shell.offset);
 }
 
 Result<SessionData> loadSession(const fs::path& dir) {
@@ -345,7 +365,7 @@ Result<SessionData> loadSession(const fs::path& dir) {
       if (v >= n) return badInput(ply->path.string(), "face index out of range");
   auto csv = locate(dir, kRayLengthsFile, kRayLengthsNext, index.files.at(kRayLengthsFile));
   if (!csv.ok()) return csv.error();
-  TV_TRY(parseRayLengths(csv->bytes, csv->path.string(), n, data.front, data.back));
+  TV_TRY(parseRayLengths(csv->bytes, csv->path.string(), n, data.front, data.back, data.offset));
   data.curved = std::move(mesh->positions);
   data.faces = std::move(mesh->faces);
 
@@ -392,6 +412,7 @@ Result<Shell> restoreShell(const SessionData& data, MeshPair inputs, const std::
   Shell shell = Shell::build(std::move(inputs), 0.0, 0.0, tol);
   shell.front = data.front;
   shell.back = data.back;
+  if (data.offset.size() == shell.vertexCount()) shell.offset = data.offset;
   return shell;
 }
 

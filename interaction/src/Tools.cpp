@@ -23,12 +23,14 @@ std::string_view toString(Tool t) {
       return "vertex";
     case Tool::Smooth:
       return "smooth";
+    case Tool::Offset:
+      return "offset";
   }
   return "?";
 }
 
 std::optional<Tool> parseTool(std::string_view s) {
-  for (Tool t : {Tool::Front, Tool::Back, Tool::Both, Tool::Vertex, Tool::Smooth})
+  for (Tool t : {Tool::Front, Tool::Back, Tool::Both, Tool::Vertex, Tool::Smooth, Tool::Offset})
     if (s == toString(t)) return t;
   return std::nullopt;
 }
@@ -41,12 +43,13 @@ VertexChange unchanged(const Shell& shell, std::uint32_t v) {
   c.frontBefore = c.frontAfter = shell.front[v];
   c.backBefore = c.backAfter = shell.back[v];
   c.curvedBefore = c.curvedAfter = shell.mesh.curved[v];
+  c.offsetBefore = c.offsetAfter = shell.offset.empty() ? 0.0 : shell.offset[v];
   return c;
 }
 
 bool changed(const VertexChange& c) {
   return c.frontAfter != c.frontBefore || c.backAfter != c.backBefore ||
-         c.curvedAfter != c.curvedBefore;
+         c.curvedAfter != c.curvedBefore || c.offsetAfter != c.offsetBefore;
 }
 
 // The input sorted by vertex (a ChangeSet's order), validated.
@@ -120,6 +123,15 @@ ChangeSet applyTool(Shell& shell, const std::vector<VertexWeight>& weights,
       }
       break;
     }
+    case Tool::Offset: {
+      CHECK(shell.offset.size() == shell.vertexCount());
+      for (const VertexWeight& vw : w) {
+        VertexChange c = unchanged(shell, vw.vertex);
+        c.offsetAfter = c.offsetBefore + settings.sign * s * vw.weight * dt;  // signed
+        if (changed(c)) cs.changes.push_back(c);
+      }
+      break;
+    }
     case Tool::Vertex: {
       CHECK(shell.normals.size() == shell.vertexCount());
       for (const VertexWeight& vw : w) {
@@ -136,6 +148,19 @@ ChangeSet applyTool(Shell& shell, const std::vector<VertexWeight>& weights,
   return cs;
 }
 
+ChangeSet mapOffsets(Shell& shell, const std::function<double(double)>& f) {
+  if (shell.offset.size() != shell.vertexCount()) shell.offset.assign(shell.vertexCount(), 0.0);
+  ChangeSet cs;
+  for (std::uint32_t v = 0; v < shell.vertexCount(); ++v) {
+    VertexChange c = unchanged(shell, v);
+    c.offsetAfter = f(c.offsetBefore);
+    if (!changed(c)) continue;
+    shell.offset[v] = c.offsetAfter;
+    cs.changes.push_back(c);
+  }
+  return cs;
+}
+
 void applyChangeSet(Shell& shell, const ChangeSet& cs, bool forward) {
   CHECK(shell.front.size() == shell.vertexCount() && shell.back.size() == shell.vertexCount());
   std::vector<std::uint32_t> moved;
@@ -147,6 +172,7 @@ void applyChangeSet(Shell& shell, const ChangeSet& cs, bool forward) {
     CHECK(c.vertex < shell.vertexCount());
     shell.front[c.vertex] = forward ? c.frontAfter : c.frontBefore;
     shell.back[c.vertex] = forward ? c.backAfter : c.backBefore;
+    if (!shell.offset.empty()) shell.offset[c.vertex] = forward ? c.offsetAfter : c.offsetBefore;
     const glm::dvec3& target = forward ? c.curvedAfter : c.curvedBefore;
     if (shell.mesh.curved[c.vertex] != target) {
       moved.push_back(c.vertex);

@@ -67,6 +67,7 @@ Result<void> ShellGeometry::updateVertices(const Shell& shell, std::uint32_t fir
     put(v[k].n, shell.frames[i].n);
     p[k].front = float(shell.front[i]);
     p[k].back = float(shell.back[i]);
+    p[k].offset = shell.offset.empty() ? 0.0f : float(shell.offset[i]);
     glm::vec4 o = shell.overlay.empty() ? glm::vec4(0.0f) : shell.overlay[i];
     for (int c = 0; c < 4; ++c) p[k].overlay[c] = o[c];
   }

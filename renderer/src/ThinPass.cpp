@@ -74,7 +74,7 @@ VkPipeline ThinPass::pipeline(bool manualFilter, bool multiview) {
       shaderStage(VK_SHADER_STAGE_VERTEX_BIT, vert_.get()),
       shaderStage(VK_SHADER_STAGE_FRAGMENT_BIT, frag_.get(), &spec)};
 
-  // Two streams: geometry + frame (edited with M_curv), front/back + overlay.
+  // Two streams: geometry + frame (edited with M_curv), front/back/offset + overlay.
   std::array<VkVertexInputBindingDescription, 2> vb{{
       {0, sizeof(ShellVertex), VK_VERTEX_INPUT_RATE_VERTEX},
       {1, sizeof(ShellVertexParams), VK_VERTEX_INPUT_RATE_VERTEX},
@@ -85,7 +85,7 @@ VkPipeline ThinPass::pipeline(bool manualFilter, bool multiview) {
       {2, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(ShellVertex, x)},
       {3, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(ShellVertex, y)},
       {4, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(ShellVertex, n)},
-      {5, 1, VK_FORMAT_R32G32_SFLOAT, offsetof(ShellVertexParams, front)},
+      {5, 1, VK_FORMAT_R32G32B32_SFLOAT, offsetof(ShellVertexParams, front)},
       {6, 1, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(ShellVertexParams, overlay)},
   }};
   VkPipelineVertexInputStateCreateInfo vi{

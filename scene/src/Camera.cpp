@@ -137,6 +137,29 @@ Camera Camera::fit(const glm::dvec3& lo, const glm::dvec3& hi, int width, int he
   return c;
 }
 
+Camera Camera::fitUp(const std::vector<glm::dvec3>& points, const glm::dvec2& up, int width,
+                     int height) {
+  CHECK(width > 0 && height >= 0 && !points.empty());
+  const glm::dvec2 u = glm::normalize(up), rgt(u.y, -u.x);
+  double a0 = 1e300, a1 = -1e300, b0 = 1e300, b1 = -1e300, zMax = -1e300;
+  for (const glm::dvec3& p : points) {
+    const double a = glm::dot(glm::dvec2(p), rgt), b = glm::dot(glm::dvec2(p), u);
+    a0 = std::min(a0, a);
+    a1 = std::max(a1, a);
+    b0 = std::min(b0, b);
+    b1 = std::max(b1, b);
+    zMax = std::max(zMax, p.z);
+  }
+  // The framing of fit() in the turned axes: fit(lo, hi) of the turned box.
+  const glm::dvec3 lo(a0, b0, 0.0), hi(a1, b1, zMax);
+  Camera c = fit(lo, hi, width, height > 0 ? height : fitHeight(lo, hi, width));
+  const glm::dvec2 centre = 0.5 * (a0 + a1) * rgt + 0.5 * (b0 + b1) * u;
+  c.target = glm::dvec3(centre, 0.0);
+  c.eye = glm::dvec3(centre, c.eye.z);
+  c.up = glm::dvec3(u, 0.0);
+  return c;
+}
+
 int Camera::fitHeight(const glm::dvec3& lo, const glm::dvec3& hi, int width) {
   double w = hi.x - lo.x, h = hi.y - lo.y;
   if (!(w > 0.0)) return std::max(1, width);

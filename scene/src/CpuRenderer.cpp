@@ -120,13 +120,19 @@ ImageRGBA renderThinCpu(const Volume& volume, const Shell& shell, const Camera& 
       glm::dvec3 r = glm::normalize(transformRay(cp, ray.direction));
       double front = w.x * shell.front[f[0]] + w.y * shell.front[f[1]] + w.z * shell.front[f[2]];
       double back = w.x * shell.back[f[0]] + w.y * shell.back[f[1]] + w.z * shell.back[f[2]];
+      double offset = shell.offset.empty() ? 0.0
+                                           : w.x * shell.offset[f[0]] + w.y * shell.offset[f[1]] +
+                                                 w.z * shell.offset[f[2]];
       if (params.constantThickness) {
         const double k = constantThicknessScale(glm::dot(r, cp.n));
         front *= k;
         back *= k;
+        offset *= k;
       }
-      // Eq. (8) with ℓ⁻ = -front, ℓ⁺ = back (spec §2), clipped to the volume.
-      SegmentRay seg = makeSegmentRay(volume, p, r);
+      // Eq. (8) with ℓ⁻ = offset - front, ℓ⁺ = offset + back (spec §2): the
+      // segment [-front, back] around the offset point p + offset r, clipped
+      // to the volume.
+      SegmentRay seg = makeSegmentRay(volume, p + offset * r, r);
       seg.front = std::max(0.0, front);
       seg.back = std::max(0.0, back);
       double t0 = -seg.front, t1 = seg.back;

@@ -106,8 +106,12 @@ SurfaceVolume sampleSurfaceVolume(const Volume& volume, const Shell& shell,
           0.0, b.x * shell.front[f[0]] + b.y * shell.front[f[1]] + b.z * shell.front[f[2]]);
       double back =
           std::max(0.0, b.x * shell.back[f[0]] + b.y * shell.back[f[1]] + b.z * shell.back[f[2]]);
+      const double offset =
+          shell.offset.empty()
+              ? 0.0
+              : b.x * shell.offset[f[0]] + b.y * shell.offset[f[1]] + b.z * shell.offset[f[2]];
       for (int k = 0; k < layers; ++k) {
-        glm::dvec3 q = p + layerOffset(k, layers, front, back) * r;
+        glm::dvec3 q = p + (offset + layerOffset(k, layers, front, back)) * r;
         double value = 0.0;
         if (insideVoxelBox(volume, volume.physicalToIndex(q)))
           value = out.map.apply(volume.samplePhysical(q));

@@ -11,6 +11,7 @@ Shell Shell::build(MeshPair mesh, double front, double back, const FrameToleranc
   s.adjacency = Adjacency(s.mesh.curved.size(), s.mesh.faces);
   s.front.assign(s.mesh.curved.size(), front);
   s.back.assign(s.mesh.curved.size(), back);
+  s.offset.assign(s.mesh.curved.size(), 0.0);
   s.recomputeFrames();
   return s;
 }

@@ -112,11 +112,19 @@ bool TriangleBvh::intersect(const Ray& ray, double tMin, double tMax, TriangleHi
     }
     if (miss) continue;
     if (n.count > 0) {
-      for (std::uint32_t i = n.first; i < n.first + n.count; ++i)
-        if (triangle(order_[i], ray, tMin, tMax, hit)) {
+      // The nearest hit; hits at the same t (within rounding: M_flat folded
+      // onto itself) go to the higher face index, whatever the tree's order,
+      // as the GPU's primitive order does.
+      for (std::uint32_t i = n.first; i < n.first + n.count; ++i) {
+        TriangleHit h;
+        if (!triangle(order_[i], ray, tMin, tMax, h)) continue;
+        const double tol = 1e-9 * (1.0 + std::abs(h.t));
+        if (!found || h.t < hit.t - tol || (h.t <= hit.t + tol && h.face > hit.face)) {
+          hit = h;
           found = true;
-          tMax = hit.t;
+          tMax = hit.t + tol;
         }
+      }
     } else if (sp + 2 <= 128) {
       stack[sp++] = n.left;
       stack[sp++] = n.right;

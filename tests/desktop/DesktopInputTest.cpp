@@ -67,6 +67,15 @@ std::string capture(const std::string& cmd) {
 class DesktopInputTest : public DesktopTest {
  protected:
   std::string window;
+  // Ctrl+Q, a clean exit without validation messages; the state dump.
+  void quit(Child& app, const fs::path& dump, nlohmann::json& state) {
+    ASSERT_TRUE(xdo("key ctrl+q"));
+    int code = app.wait(60s);
+    std::string err = slurp(dir / "stderr.txt");
+    ASSERT_EQ(code, 0) << err;
+    expectNoValidation(err);
+    state = readJson(dump);
+  }
   void move(int x, int y) {
     ASSERT_TRUE(
         xdo("mousemove --window " + window + " " + std::to_string(x) + " " + std::to_string(y)));
@@ -141,13 +150,9 @@ TEST_F(DesktopInputTest, MouseAndKeysPaintAdjustSelectAndUndo) {
   ASSERT_TRUE(xdo("windowsize " + window + " 900 120"));
   for (int i = 0; i < 100; ++i) std::this_thread::sleep_for(20ms);
   move(300, 60);
-  ASSERT_TRUE(xdo("key ctrl+q"));
-  int code = app.wait(60s);
-  std::string err = slurp(dir / "stderr.txt");
-  ASSERT_EQ(code, 0) << err;
-  expectNoValidation(err);
-
-  auto state = readJson(dump);
+  nlohmann::json state;
+  quit(app, dump, state);
+  if (HasFatalFailure()) return;
   EXPECT_EQ(state["undo_count"], 1) << state.dump();
   EXPECT_EQ(state["redo_count"], 1) << state.dump();
   EXPECT_GT(state["brush_radius_px"].get<double>(), radius + 10.0) << state.dump();
@@ -181,6 +186,40 @@ TEST_F(DesktopInputTest, MouseAndKeysPaintAdjustSelectAndUndo) {
   EXPECT_EQ(changedUnder, under);
   EXPECT_GT(far, flat.size() / 2);
   EXPECT_EQ(changedFar, 0u);  // the undone second stroke included
+}
+
+// The slab offset from the keys: Page Up twice, Page Down once is one
+// layer (a voxel of the smallest spacing) deeper, three undo steps, saved in
+// the session's offset column; the orientation labels and scale bar are on
+// by default (the dump reports what they say).
+TEST_F(DesktopInputTest, PageKeysStepTheLayerAndTheViewIsAnnotated) {
+  if (!onPath("xdotool")) GTEST_SKIP() << "xdotool is not installed";
+  fs::path session = dir / "session", ready = dir / "ready.json", dump = dir / "state.json";
+  Child app = spawn({THINVOL_BINARY, "desktop", "--demo", "dome", "--fit", "--size", "320",
+                     "--panel-width", "200", "--session", session.string(), "--ready-file",
+                     ready.string(), "--dump-state", dump.string()},
+                    dir / "stdout.txt", dir / "stderr.txt");
+  for (int i = 0; i < 1200 && !fs::exists(ready); ++i) std::this_thread::sleep_for(50ms);
+  ASSERT_TRUE(fs::exists(ready)) << slurp(dir / "stderr.txt");
+  window = capture("xdotool search --sync --name '^thinvol$' | head -n 1");
+  while (!window.empty() && (window.back() == '\n' || window.back() == ' ')) window.pop_back();
+  ASSERT_FALSE(window.empty());
+  move(160, 100);
+  for (const char* k : {"Prior", "Prior", "Next"}) {
+    ASSERT_TRUE(xdo(std::string("key ") + k));
+    std::this_thread::sleep_for(200ms);
+  }
+  nlohmann::json state;
+  quit(app, dump, state);
+  if (HasFatalFailure()) return;
+  const double spacing = 0.5;  // the dome phantom's
+  EXPECT_NEAR(state["offset"].get<double>(), spacing, 1e-6) << state.dump();
+  EXPECT_EQ(state["undo_count"], 3) << state.dump();
+  ASSERT_TRUE(state["annotation"].is_object()) << state.dump();
+  EXPECT_EQ(state["annotation"]["right"].get<std::string>().empty(), false) << state.dump();
+  EXPECT_GT(state["annotation"]["bar_mm"].get<double>(), 0.0) << state.dump();
+  const std::string csv = slurp(session / "ray_lengths.csv");
+  EXPECT_EQ(csv.rfind("vertex,front,back,offset\n0,", 0), 0u) << csv.substr(0, 80);
 }
 
 }  // namespace

@@ -145,6 +145,33 @@ TEST_F(SessionTest, RoundTripKeepsEverything) {
 // Session files written before the march options, the wireframe and the
 // overlay were stored still load, with the defaults; present, the keys are
 // checked like the others.
+// Per-vertex slab offsets survive a save and a load bit for bit in a fourth
+// column; a session without offsets keeps the three-column file (older
+// readers and byte-compared files unchanged).
+TEST_F(SessionTest, OffsetsRoundTripInTheirOwnColumn) {
+  save(session(), shell);
+  const std::string plain = slurp(session() / "ray_lengths.csv");
+  EXPECT_EQ(plain.rfind("vertex,front,back\n", 0), 0u);
+  for (std::size_t v = 0; v < shell.vertexCount(); ++v)
+    shell.offset[v] = (v % 3 == 0 ? -1.0 : 1.0) * (0.1 + 0.37 * double(v) / 7.0);
+  save(session(), shell);
+  EXPECT_EQ(slurp(session() / "ray_lengths.csv").rfind("vertex,front,back,offset\n", 0), 0u);
+  auto data = loadSession(session());
+  ASSERT_TRUE(data.ok()) << data.error().message();
+  ASSERT_EQ(data->offset.size(), shell.vertexCount());
+  for (std::size_t v = 0; v < shell.vertexCount(); ++v)
+    ASSERT_TRUE(sameBits(data->offset[v], shell.offset[v])) << v;
+  auto restored = restoreShell(*data, bumpyShell(24, 17).mesh, session().string());
+  ASSERT_TRUE(restored.ok()) << restored.error().message();
+  EXPECT_EQ(restored->offset, shell.offset);
+  // A non-finite offset is refused with its line.
+  std::string csv = "vertex,front,back,offset\n";
+  for (std::size_t v = 0; v < shell.vertexCount(); ++v)
+    csv += std::to_string(v) + ",1,1," + (v == 3 ? "nan" : "-0.5") + "\n";
+  replaceCsv(csv);
+  expectRejected(loadSession(session()), "ray_lengths.csv", "line 5: offset must be finite");
+}
+
 TEST_F(SessionTest, OlderFilesWithoutTheRenderOptionsLoadWithDefaults) {
   save(session(), shell);
   json written = json::parse(slurp(session() / "session.json"));

@@ -28,10 +28,48 @@ std::vector<VertexWeight> someWeights(const Shell& s, unsigned seed, double frac
 }
 
 TEST(Tools, NamesRoundTrip) {
-  for (Tool t : {Tool::Front, Tool::Back, Tool::Both, Tool::Vertex, Tool::Smooth})
+  for (Tool t : {Tool::Front, Tool::Back, Tool::Both, Tool::Vertex, Tool::Smooth, Tool::Offset})
     EXPECT_EQ(parseTool(toString(t)), t);
   EXPECT_FALSE(parseTool("Front").has_value());
   EXPECT_FALSE(parseTool("").has_value());
+}
+
+// The offset tool paints the signed slab offset (either sign, no clamp),
+// undo restores it; a layer step (mapOffsets) moves every vertex's offset
+// by one step, keeping what was painted, and is undone in one go.
+TEST(Tools, OffsetToolAndLayerStepsAreSignedAndUndoable) {
+  Shell s = bumpyShell(8, 6, 3.0, 2.0, 0.2, 0.3);
+  const Shell before = s;
+  auto w = someWeights(s, 9);
+  ToolSettings set;
+  set.tool = Tool::Offset;
+  set.sign = -1;
+  set.strength = 2.0;
+  ChangeSet cs = applyTool(s, w, set, 0.5, 1.0);
+  ASSERT_EQ(cs.changes.size(), w.size());
+  for (const VertexWeight& vw : w) {
+    EXPECT_EQ(s.offset[vw.vertex], -2.0 * vw.weight * 0.5) << "negative offsets are allowed";
+    EXPECT_EQ(s.front[vw.vertex], before.front[vw.vertex]);
+    EXPECT_EQ(s.back[vw.vertex], before.back[vw.vertex]);
+  }
+  const Shell painted = s;
+  ChangeSet step = mapOffsets(s, [](double o) { return o + 0.25; });
+  EXPECT_EQ(step.changes.size(), s.vertexCount());
+  for (std::uint32_t v = 0; v < s.vertexCount(); ++v)
+    EXPECT_EQ(s.offset[v], painted.offset[v] + 0.25) << v;
+  applyChangeSet(s, step, false);
+  EXPECT_EQ(s.offset, painted.offset);
+  applyChangeSet(s, cs, false);
+  EXPECT_EQ(s.offset, before.offset);
+  // A length stroke's changes keep the offset (they carry it unchanged).
+  ChangeSet again = applyTool(s, w, set, 0.5, 1.0);
+  set.tool = Tool::Both;
+  set.sign = +1;
+  ChangeSet lengths = applyTool(s, w, set, 0.5, 1.0);
+  applyChangeSet(s, lengths, false);
+  for (const VertexWeight& vw : w) EXPECT_NE(s.offset[vw.vertex], 0.0);
+  applyChangeSet(s, again, false);
+  EXPECT_EQ(s.offset, before.offset);
 }
 
 TEST(Tools, RayLengthLawWithPressureAndClamping) {

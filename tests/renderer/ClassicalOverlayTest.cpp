@@ -16,7 +16,7 @@
 namespace thinvol::gpu {
 namespace {
 
-constexpr double kMaxRmse = 2.0;              // 8-bit units
+constexpr double kMaxRmse = 0.1;  // 8-bit units: the classical promise (measured <= 0.026)
 constexpr double kMaxOutlierFraction = 0.01;  // pixels off by more than 8/255
 
 double outlierFraction(const ImageRGBA& a, const ImageRGBA& b) {

@@ -20,8 +20,10 @@
 namespace thinvol::gpu {
 namespace {
 
-// Bounds in 8-bit units (issue 3: RMSE <= 2), outliers: off by > 8 / 255.
-constexpr double kMaxRmse = 2.0;
+// Bounds in 8-bit units, outliers: off by > 8 / 255. The README promises
+// RMSE < 0.1/255 for the classical view; lavapipe measures <= 0.073 (the
+// scroll), so a regression past the promise fails.
+constexpr double kMaxRmse = 0.1;
 constexpr double kMaxOutlierFraction = 0.01;
 
 Camera classicalCamera(const Volume& v) {

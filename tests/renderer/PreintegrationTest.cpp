@@ -1,5 +1,5 @@
 // Pre-integrated dvr and constant thickness on the GPU against the CPU
-// reference (RMSE <= 2/255, the max abs error printed and bounded as a
+// reference (RMSE <= 0.1/255, the max abs error printed and bounded as a
 // share of outlier pixels), every phantom; constant thickness at normal
 // incidence (the --fit view) equals the default image, and off the normal
 // it changes the picture.
@@ -15,7 +15,9 @@ namespace {
 
 using namespace thinvol::test;
 
-constexpr double kMaxRmse = 2.0;              // 8-bit units
+// 8-bit units: the classical view's promise, < 0.1/255 (measured <= 0.073
+// classical, <= 0.005 thin).
+constexpr double kMaxRmse = 0.1;
 constexpr double kMaxOutlierFraction = 0.01;  // pixels off by more than 8/255
 
 class MarchOptionsTest : public ValidatedRendererTest {

@@ -21,11 +21,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Bounds in 8-bit units. Issue 3 asks for RMSE <= 2 (goal 1); lavapipe gives
-// <= 0.003 with max abs <= 0.13. A max-abs bound would be fragile on other
-// drivers (one iso hit flipping by an ulp is 255), so the tail is bounded as
-// a fraction of pixels off by more than 8.
-constexpr double kMaxRmse = 1.0;
+// Bounds in 8-bit units. The README promises RMSE < 0.01/255 for the thin
+// view; lavapipe gives <= 0.003 with max abs <= 0.13, so a regression past
+// the promise fails. A max-abs bound would be fragile on other drivers (one
+// iso hit flipping by an ulp is 255), so the tail is bounded as a fraction
+// of pixels off by more than 8.
+constexpr double kMaxRmse = 0.01;
 constexpr double kMaxOutlierFraction = 0.005;
 
 struct Comparison {

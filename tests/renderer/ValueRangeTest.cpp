@@ -25,7 +25,9 @@ namespace {
 
 using namespace thinvol::test;
 
-constexpr double kMaxRmse = 1.0;  // 8-bit units: GPU = CPU to 1/255
+// 8-bit units: GPU = CPU to 1/255 is asked; lavapipe measures <= 0.010
+// (float32 values near 1000 lose bits in float), bounded at 5x that.
+constexpr double kMaxRmse = 0.05;
 
 struct TypeCase {
   VoxelType type;

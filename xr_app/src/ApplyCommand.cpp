@@ -86,10 +86,12 @@ CommandRun addApplyCommand(CLI::App& app, const GlobalOptions& g) {
     if (!o->session.empty()) {
       if (anyGiven(*cmd, kInputOptions))
         return badInput("--session", "give either --session or the data options, not both");
-      if (anyGiven(*cmd, {"--front", "--back"}))
-        return badInput(cmd->count("--front") ? "--front" : "--back",
-                        "the session holds per-vertex lengths; --front/--back only set the "
-                        "start values of a new session");
+      if (anyGiven(*cmd, {"--front", "--back", "--offset"}))
+        return badInput(cmd->count("--front")  ? "--front"
+                        : cmd->count("--back") ? "--back"
+                                               : "--offset",
+                        "the session holds per-vertex lengths; --front/--back/--offset only set "
+                        "the start values of a new session");
       auto opened = openSession(o->session, o->inputs);
       if (!opened.ok()) return opened.error();
       settings = opened->data.settings;
@@ -106,6 +108,8 @@ CommandRun addApplyCommand(CLI::App& app, const GlobalOptions& g) {
     }
     for (const auto& w : scene.warnings)
       if (!g.quiet) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    if (view.annotate)
+      return badInput("--annotate", "labels a rendered picture: use it with render or desktop");
     auto resolved = resolveView(view, scene);
     if (!resolved.ok()) return resolved.error();
     const bool fromSession = shell.has_value();

@@ -128,6 +128,15 @@ CommandRun addCheckCommand(CLI::App& app, const GlobalOptions& g) {
     std::printf(
         "  vertices     %zu\n  faces        %zu\n  boundary loops %zu\n  euler char   %ld\n",
         topo.vertices, topo.faces, topo.boundaryLoops, topo.eulerCharacteristic);
+    const FlatOverlap overlap = flatOverlaps(scene->mesh);
+    std::printf("  flat overlaps %llu face pairs (%llu faces)%s\n",
+                static_cast<unsigned long long>(overlap.pairs),
+                static_cast<unsigned long long>(overlap.faces), overlap.capped ? ", or more" : "");
+    if (overlap.pairs > 0 && !g.quiet)
+      std::fprintf(stderr,
+                   "warning: M_flat overlaps itself at %llu faces: the thin view shows the "
+                   "higher-numbered face there (flatten M_curv again: thinvol flatten)\n",
+                   static_cast<unsigned long long>(overlap.faces));
     double front = o->front, back = o->back;
     if (scene->meta && cmd->count("--front") == 0) front = scene->meta->front;
     if (scene->meta && cmd->count("--back") == 0) back = scene->meta->back;

@@ -108,6 +108,8 @@ Result<void> DesktopApp::init() {
   state_.step = float(p.stepVoxels);
   state_.front = float(data_.settings.front);
   state_.back = float(data_.settings.back);
+  state_.offset = data_.shell.offset.empty() ? 0.0f : float(data_.shell.offset[0]);
+  state_.offsetStep = float(data_.scene.volume.minSpacing());
   state_.lengthMax = float(std::max({10.0 * data_.scene.volume.minSpacing(),
                                      4.0 * data_.settings.front, 4.0 * data_.settings.back}));
   state_.context = data_.settings.context;
@@ -130,7 +132,7 @@ Result<void> DesktopApp::init() {
         s = snapshot_;
       }
       return interaction::saveSession(options_.sessionDir, s.settings, s.curved, s.faces, s.front,
-                                      s.back);
+                                      s.back, s.offset);
     });
   }
   return {};
@@ -247,6 +249,7 @@ Result<bool> DesktopApp::frame(bool readBack) {
         panel_.draw(state_, float(viewWidth_), 0.0f, float(panelWidth_), float(viewHeight_));
     applyPanel(a);
   }
+  drawAnnotation();
   drawBrushFeedback();
   pumpStream();
   DesktopSwapchain::Frame f;

@@ -10,12 +10,14 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
 
 #include "Commands.hpp"
+#include "scene/Annotation.hpp"
 #include "DesktopCamera.hpp"
 #include "DesktopImGui.hpp"
 #include "DesktopReadback.hpp"
@@ -94,6 +96,10 @@ class DesktopApp {
   void updateOverlay();
   void undo(bool redo);
   void setGlobalLengths();
+  void drawAnnotation();  // orientation labels and scale bar (PanelState::annotate)
+  // Every vertex's offset to f(offset): a slider drag merges into the
+  // length stroke, a layer step is its own undo step.
+  void setOffsets(const std::function<double(double)>& f, bool ownStroke);
   void drawBrushFeedback();
   Result<void> uploadAll();
   void snapshot();  // the session as it is now, for the autosave worker
@@ -113,6 +119,10 @@ class DesktopApp {
   // its region follows the shell after each finished edit.
   std::unique_ptr<gpu::VolumeStreamer> streamer_;
   bool regionDirty_ = false;
+  std::unique_ptr<ThinViewAnnotator> annotator_;
+  std::optional<Camera> annotatedCamera_;
+  std::size_t annotatedRenders_ = 0;
+  ViewAnnotation annotation_;
   std::optional<Camera> viewsCamera_;  // the camera setViews last saw
   std::chrono::steady_clock::time_point viewsAt_{};
   VkSurfaceKHR surface_ = VK_NULL_HANDLE;
@@ -154,7 +164,7 @@ class DesktopApp {
     interaction::SessionSettings settings;
     std::vector<glm::dvec3> curved;
     std::vector<Face> faces;
-    std::vector<double> front, back;
+    std::vector<double> front, back, offset;
   };
   std::mutex snapshotMutex_;
   Snapshot snapshot_;

@@ -100,9 +100,11 @@ Result<int> runDesktop(DesktopCliOptions& o, const CLI::App* cmd, const GlobalOp
   if (resume) {
     if (anyGiven(cmd, kInputOptions))
       return badInput("--session", dir + " holds a session; drop the data options");
-    if (anyGiven(cmd, {"--front", "--back"}))
-      return badInput(anyGiven(cmd, {"--front"}) ? "--front" : "--back",
-                      "the session holds per-vertex lengths; use the panel's front/back");
+    if (anyGiven(cmd, {"--front", "--back", "--offset"}))
+      return badInput(anyGiven(cmd, {"--front"})  ? "--front"
+                      : anyGiven(cmd, {"--back"}) ? "--back"
+                                                  : "--offset",
+                      "the session holds per-vertex lengths; use the panel's front/back/offset");
     auto opened = openSession(dir, o.inputs);
     if (!opened.ok()) return opened.error();
     ds.settings = opened->data.settings;

@@ -149,7 +149,16 @@ void DesktopApp::handleKey(const InputEvent& e) {
       a.resetCamera = true;
       break;
     case GLFW_KEY_T:
-      state_.tool = (state_.tool + 1) % 5;
+      state_.tool = (state_.tool + 1) % 6;
+      break;
+    case GLFW_KEY_A:
+      state_.annotate = !state_.annotate;
+      break;
+    case GLFW_KEY_PAGE_UP:  // one layer deeper (away from the viewer)
+      a.layerStep = +1;
+      break;
+    case GLFW_KEY_PAGE_DOWN:
+      a.layerStep = -1;
       break;
     default:
       break;
@@ -171,6 +180,12 @@ void DesktopApp::applyPanel(const PanelActions& a) {
   if (a.undo) undo(false);
   if (a.redo) undo(true);
   if (a.lengthsChanged) setGlobalLengths();
+  if (a.offsetChanged) setOffsets([o = double(state_.offset)](double) { return o; }, false);
+  if (a.layerStep != 0) {
+    const double d = a.layerStep * double(state_.offsetStep);
+    state_.offset += float(d);
+    setOffsets([d](double o) { return o + d; }, true);
+  }
   // A slider drag on front/back is one stroke, ended when it is let go.
   if (!lengthStroke_.empty() && !ImGui::IsAnyItemActive()) {
     undo_.push(std::move(lengthStroke_));
@@ -283,8 +298,9 @@ void DesktopApp::setGlobalLengths() {
   Shell& s = data_.shell;
   for (std::uint32_t v = 0; v < s.vertexCount(); ++v) {
     if (s.front[v] == state_.front && s.back[v] == state_.back) continue;
-    cs.changes.push_back(
-        {v, s.front[v], state_.front, s.back[v], state_.back, s.mesh.curved[v], s.mesh.curved[v]});
+    const double o = s.offset.empty() ? 0.0 : s.offset[v];
+    cs.changes.push_back({v, s.front[v], state_.front, s.back[v], state_.back, s.mesh.curved[v],
+                          s.mesh.curved[v], o, o});
     s.front[v] = state_.front;
     s.back[v] = state_.back;
   }
@@ -295,6 +311,57 @@ void DesktopApp::setGlobalLengths() {
   auto r = uploadAll();
   if (!r.ok()) state_.status = r.error().message();
   dirty_ = true;
+}
+
+void DesktopApp::setOffsets(const std::function<double(double)>& f, bool ownStroke) {
+  interaction::ChangeSet cs = interaction::mapOffsets(data_.shell, f);
+  if (cs.empty()) return;
+  if (ownStroke) {
+    undo_.push(std::move(cs));  // a layer step is one undoable step
+    snapshot();
+  } else {
+    lengthStroke_.merge(cs);  // a slider drag: one stroke, ended when let go
+  }
+  regionDirty_ = true;  // the sampled slab moved: a streamed volume follows
+  auto r = uploadAll();
+  if (!r.ok()) state_.status = r.error().message();
+  dirty_ = true;
+}
+
+void DesktopApp::drawAnnotation() {
+  if (!state_.annotate || state_.context) return;
+  const Camera& cam = thinCamera_.camera();
+  if (!annotatedCamera_ || !(*annotatedCamera_ == cam) || annotatedRenders_ != renders_) {
+    if (!annotator_) annotator_ = std::make_unique<ThinViewAnnotator>(data_.shell);
+    annotation_ = annotator_->at(cam);
+    annotatedCamera_ = cam;
+    annotatedRenders_ = renders_;  // vertex moves turn the frames
+  }
+  const ViewAnnotation& a = annotation_;
+  if (!a.valid) return;
+  // The labels at the middle of the view's edges, the bar at its bottom left
+  // (in the camera's pixels, which are the view's).
+  ImDrawList* dl = ImGui::GetForegroundDrawList();
+  const float w = float(viewWidth_), h = float(viewHeight_), m = 6.0f;
+  auto label = [&](const std::string& t, float x, float y) {
+    const ImVec2 size = ImGui::CalcTextSize(t.c_str());
+    const ImVec2 p(std::clamp(x - 0.5f * size.x, m, w - size.x - m),
+                   std::clamp(y - 0.5f * size.y, m, h - size.y - m));
+    dl->AddText(ImVec2(p.x + 1, p.y + 1), IM_COL32(0, 0, 0, 255), t.c_str());
+    dl->AddText(p, IM_COL32(255, 255, 255, 255), t.c_str());
+  };
+  label(a.up, 0.5f * w, 0.0f);
+  label(a.down, 0.5f * w, h);
+  label(a.left, 0.0f, 0.5f * h);
+  label(a.right, w, 0.5f * h);
+  const float x0 = 2.0f * m, y1 = h - 2.0f * m, len = float(a.barPixels) * w / float(cam.width);
+  dl->AddRectFilled(ImVec2(x0 - 1, y1 - 5), ImVec2(x0 + len + 1, y1 + 1), IM_COL32(0, 0, 0, 255));
+  dl->AddRectFilled(ImVec2(x0, y1 - 4), ImVec2(x0 + len, y1), IM_COL32(255, 255, 255, 255));
+  char text[32];
+  std::snprintf(text, sizeof text, "%g mm", a.barMm);
+  const float th = ImGui::CalcTextSize(text).y;
+  dl->AddText(ImVec2(x0 + 1, y1 - 8 - th + 1), IM_COL32(0, 0, 0, 255), text);
+  dl->AddText(ImVec2(x0, y1 - 8 - th), IM_COL32(255, 255, 255, 255), text);
 }
 
 void DesktopApp::drawBrushFeedback() {
@@ -342,6 +409,7 @@ void DesktopApp::snapshot() {
     snapshot_.faces = data_.shell.mesh.faces;
     snapshot_.front = data_.shell.front;
     snapshot_.back = data_.shell.back;
+    snapshot_.offset = data_.shell.offset;
   }
   if (autosave_) autosave_->markDirty();
 }
@@ -383,6 +451,14 @@ Result<void> DesktopApp::writeDump(const std::string& path) const {
       {"gpu_ms_last", gpuMs_},
       {"validation_warnings", inst.warningCount()},
       {"streaming", streamer_ ? streamJson(streamer_->progress()) : nlohmann::json()},
+      {"annotation", state_.annotate && annotation_.valid
+                         ? nlohmann::json{{"right", annotation_.right},
+                                          {"left", annotation_.left},
+                                          {"up", annotation_.up},
+                                          {"down", annotation_.down},
+                                          {"bar_mm", annotation_.barMm}}
+                         : nlohmann::json()},
+      {"offset", state_.offset},
       // Whole frames (ms): the largest while bricks were missing (after the
       // first, which compiles the pipelines), the median of those that
       // rendered once all were resident (-1: none).

@@ -66,6 +66,10 @@ CommandRun addExportCommand(CLI::App& app, const GlobalOptions& g) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--back", o->view.back, "Distance sampled past M_curv, mm")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--offset", o->view.offset,
+                  "Signed slab offset, mm (positive away from the viewer): the layers span "
+                  "[offset - front, offset + back]")
+      ->check(CLI::Range(-1e6, 1e6));
   cmd->add_option("--mode", o->view.mode, "render.png: dvr, iso, iso-distance or mip")
       ->check(CLI::IsMember({"dvr", "iso", "iso-distance", "mip"}));
   cmd->add_option("--tf-min", o->view.tfMin, "render.png: transfer-function window start");
@@ -88,8 +92,8 @@ CommandRun addExportCommand(CLI::App& app, const GlobalOptions& g) {
     if (!o->session.empty()) {
       if (!o->inputs.demo.empty() || !o->inputs.volume.empty() || !o->inputs.curved.empty())
         return badInput("--session", "give either --session or the data options, not both");
-      if (o->view.front || o->view.back)
-        return badInput("--session", "holds per-vertex front/back; drop --front/--back");
+      if (o->view.front || o->view.back || o->view.offset)
+        return badInput("--session", "holds per-vertex front/back/offset; drop --front/--back/--offset");
       auto opened = openSession(o->session, o->inputs);
       if (!opened.ok()) return opened.error();
       loaded = std::move(opened->scene);
@@ -135,6 +139,7 @@ CommandRun addExportCommand(CLI::App& app, const GlobalOptions& g) {
     if (!view.ok()) return publish(view.error()).error();
     Shell shell = sessionShell ? std::move(*sessionShell)
                                : Shell::build(std::move(scene->mesh), view->front, view->back);
+    applyShellOptions(shell, *view, g.quiet);  // --offset
     LayerExportOptions lo;
     lo.layers = o->layers;
     lo.width = view->camera.width;

@@ -46,8 +46,8 @@ PanelActions Panel::draw(PanelState& s, float x, float y, float width, float hei
 
   ImGui::Separator();
   ImGui::TextUnformatted("Brush");
-  static const char* kTools[] = {"front", "back", "both", "vertex", "smooth"};
-  ImGui::Combo("tool", &s.tool, kTools, 5);
+  static const char* kTools[] = {"front", "back", "both", "vertex", "smooth", "offset"};
+  ImGui::Combo("tool", &s.tool, kTools, 6);
   ImGui::RadioButton("increase", &s.sign, +1);
   ImGui::SameLine();
   ImGui::RadioButton("decrease", &s.sign, -1);
@@ -80,6 +80,17 @@ PanelActions Panel::draw(PanelState& s, float x, float y, float width, float hei
   ImGui::BeginDisabled(!s.showPanelWidth);
   ImGui::SliderFloat("panel width", &s.panelWidth, 0.1f, 5.0f, "%.2f m");
   ImGui::EndDisabled();
+
+  // The slab offset (last, so that the widgets above keep their places).
+  ImGui::Separator();
+  a.offsetChanged =
+      ImGui::SliderFloat("offset", &s.offset, -s.lengthMax, s.lengthMax, "%.2f mm");
+  if (ImGui::Button("layer -")) a.layerStep = -1;
+  ImGui::SameLine();
+  if (ImGui::Button("layer +")) a.layerStep = +1;
+  ImGui::SameLine();
+  ImGui::Text("%.3f mm a layer", s.offsetStep);
+  ImGui::Checkbox("orientation and scale bar", &s.annotate);
 
   ImGui::Separator();
   ImGui::Text("frame %.1f ms", s.frameMs);

@@ -18,12 +18,19 @@ struct PanelState {
   float valueMin = 0.0f, valueMax = 255.0f;  // the volume's range, for the sliders
   float front = 1.0f, back = 1.0f;           // global ray lengths (set on every vertex)
   float lengthMax = 10.0f;                   // slider range of front/back, mm
+  // The slab offset (mm, + away from the viewer): the slider sets it on
+  // every vertex; the layer buttons (desktop: Page Up / Page Down) step every
+  // vertex's offset by offsetStep (one voxel of the smallest spacing).
+  float offset = 0.0f, offsetStep = 1.0f;
+  // Orientation labels and the scale bar over the thin view (desktop: on by
+  // default, key A).
+  bool annotate = true;
   float step = 0.5f;                         // voxels of the smallest spacing
   bool context = false;                      // classical view instead of the thin view
   bool cropBox = true;                       // crop the classical view to the selection
   bool perspective = true;
   bool backface = false;  // the inside view (from -z)
-  // Tool (spec §4). tool: 0 front, 1 back, 2 both, 3 vertex, 4 smooth.
+  // Tool (spec §4). tool: 0 front, 1 back, 2 both, 3 vertex, 4 smooth, 5 offset.
   int tool = 2;
   int sign = +1;
   float strength = 2.0f;  // mm per second
@@ -55,6 +62,8 @@ struct PanelActions {
   bool expandSelection = false, clearSelection = false;
   bool resetCamera = false;
   bool lengthsChanged = false;  // the global front/back sliders moved
+  bool offsetChanged = false;   // the offset slider moved (set on every vertex)
+  int layerStep = 0;            // -1 / +1: step every vertex's offset by offsetStep
   bool viewChanged = false;     // any rendering setting changed
 };
 

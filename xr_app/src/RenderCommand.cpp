@@ -12,6 +12,7 @@
 #include "Streaming.hpp"
 #include "ViewOptions.hpp"
 #include "renderer/Renderer.hpp"
+#include "scene/Annotation.hpp"
 #include "scene/CpuRenderer.hpp"
 #include "scene/VolumeIO.hpp"
 
@@ -204,6 +205,7 @@ Result<int> renderToFile(LoadedScene& scene, const ResolvedView& view, const std
     // only sets alpha, for viewers that show transparency as white.
     if (opaque)
       for (auto& px : image.pixels) px.a = 1.0f;
+    if (view.annotate) drawAnnotation(image, annotateThinView(shell, cameras[i]));
     TV_TRY(writePng(paths[i], image));
   }
   const ImageRGBA& image = images.front();

@@ -57,6 +57,7 @@ gpu::StreamRegion streamRegion(const Shell& shell, const RenderParams& params, b
   gpu::StreamRegion r;
   r.shell = &shell;
   r.params = ResidencyParams::forRender(params);
+  r.params.offsets = shell.offset;  // the slab offsets move what is sampled
   if (classical) r.box = params.crop;
   return r;
 }
@@ -65,6 +66,7 @@ gpu::StreamRegion interactiveRegion(const Shell& shell, const RenderParams& clas
   gpu::StreamRegion r;
   r.shell = &shell;
   r.params = ResidencyParams::forRender(classical);
+  r.params.offsets = shell.offset;
   r.params.gradients = true;
   r.box = classical.crop;
   return r;

@@ -26,6 +26,15 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o) {
   cmd.add_option("--back", o.back, "Distance sampled past M_curv along the view ray, mm")
       ->check(CLI::NonNegativeNumber)
       ->group("Rendering");
+  cmd.add_option("--offset", o.offset,
+                 "Signed slab offset along the view ray, mm (positive away from the viewer): "
+                 "samples t in [offset - front, offset + back]")
+      ->check(CLI::Range(-1e6, 1e6))
+      ->group("Rendering");
+  cmd.add_flag("--annotate", o.annotate,
+               "Thin view: label the picture's edges with the directions (L/R, A/P, S/I) they "
+               "run along on M_curv, and draw a scale bar in mm")
+      ->group("Rendering");
   cmd.add_option("--step", o.step, "Marching step in voxels of the smallest spacing (default 0.5)")
       ->check(CLI::Range(1e-3, 64.0))
       ->group("Rendering");
@@ -57,7 +66,8 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o) {
       ->delimiter(',')
       ->expected(3)
       ->group("Camera");
-  cmd.add_option("--up", o.up, "Camera up vector x,y,z")
+  cmd.add_option("--up", o.up,
+                 "Camera up vector x,y,z (with --fit, the image's up in M_flat's xy-plane)")
       ->delimiter(',')
       ->expected(3)
       ->group("Camera");
@@ -174,6 +184,10 @@ Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene)
     return badInput("--preintegrated", "only applies to --mode dvr");
   if (o.constantThickness && o.context)
     return badInput("--constant-thickness", "only applies to the thin view; drop --context");
+  r.offset = o.offset;
+  r.annotate = o.annotate;
+  if (o.annotate && o.context)
+    return badInput("--annotate", "labels the thin view; drop --context");
   r.context = o.context;
   r.overlay = o.overlay;
   r.clampCrossing = o.clampCrossing;
@@ -203,8 +217,17 @@ Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene)
     if (!o.eye.empty() || !o.target.empty())
       return badInput("--fit", "sets the camera itself; drop --eye/--target");
     if (w == 0) w = meta ? meta->fitWidth : 512;
-    if (h == 0) h = Camera::fitHeight(lo, hi, w);
-    c = Camera::fit(lo, hi, w, h);
+    if (!o.up.empty() && !scene.mesh.flat.empty()) {
+      // The view looks along -z at M_flat: its up must lie in the xy-plane.
+      const glm::dvec3 u = vec3(o.up);
+      if (!(glm::length(glm::dvec2(u)) > 1e-6 * glm::length(u)))
+        return badInput("--up", "is along --fit's view direction (z); give a direction in "
+                                "M_flat's plane, e.g. 1,0,0");
+      c = Camera::fitUp(scene.mesh.flat, glm::dvec2(u), w, h);
+    } else {
+      if (h == 0) h = Camera::fitHeight(lo, hi, w);
+      c = Camera::fit(lo, hi, w, h);
+    }
     if (o.backface) {  // the same framing seen from -z (mirrored in x)
       c.eye.z = -c.eye.z;
     }
@@ -249,6 +272,7 @@ Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene)
 }
 
 void applyShellOptions(Shell& shell, const ResolvedView& view, bool quiet) {
+  if (view.offset) shell.offset.assign(shell.vertexCount(), *view.offset);
   if (!view.clampCrossing && view.overlay.empty()) return;
   std::vector<PrincipalCurvature> curvature;
   if (view.clampCrossing || view.overlay == "crossing")

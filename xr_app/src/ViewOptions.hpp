@@ -19,6 +19,7 @@ namespace thinvol::app {
 struct ViewOptions {
   std::string mode;
   std::optional<double> tfMin, tfMax, iso, front, back, step;
+  std::optional<double> offset;  // --offset MM: every vertex's slab offset
   std::string tfPreset;
   std::optional<std::string> configFile;
   std::string camera = "persp";
@@ -39,6 +40,7 @@ struct ViewOptions {
   bool preintegrated = false;      // dvr with the pre-integrated table
   bool constantThickness = false;  // thin view: front/back scaled by 1/|r̄·n̄|
   bool noEss = false;              // empty-space skipping off
+  bool annotate = false;           // render: orientation labels and a scale bar (thin view)
 };
 
 void addViewOptions(CLI::App& cmd, ViewOptions& o);
@@ -59,6 +61,8 @@ struct ResolvedView {
   RenderParams params;
   Camera camera;
   double front = 1.0, back = 1.0;
+  std::optional<double> offset;  // given: every vertex's offset (applyShellOptions)
+  bool annotate = false;
   bool context = false;
   std::string overlay;
   bool clampCrossing = false;
@@ -69,7 +73,7 @@ struct ResolvedView {
 // config/render.toml (and its overrides), then values derived from the data.
 Result<ResolvedView> resolveView(const ViewOptions& o, const LoadedScene& scene);
 
-// After the Shell is built: --clamp-crossing (front/back limited to 0.9 of
+// After the Shell is built: --offset (every vertex), --clamp-crossing (front/back limited to 0.9 of
 // the focal distance where rays cross; says how many vertices changed unless
 // quiet), then --overlay (the distortion or ray-crossing map on the flat view).
 void applyShellOptions(Shell& shell, const ResolvedView& view, bool quiet);

@@ -162,6 +162,8 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     for (const auto& w : scene.warnings)
       if (!g.quiet) std::fprintf(stderr, "warning: %s\n", w.c_str());
     if (continueSession && o->view.overlay.empty()) o->view.overlay = settings.overlay;
+    if (o->view.annotate)
+      return badInput("--annotate", "is not drawn in the headset yet (render and desktop draw it)");
     auto view = resolveView(o->view, scene);
     if (!view) return view.error();
     if (continueSession) keepSessionRenderOptions(view->params, settings.render, cmd);
@@ -242,7 +244,7 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     auto save = [&, dir = o->session]() -> Result<void> {
       interaction::SessionSettings s;
       std::vector<glm::dvec3> curved;
-      std::vector<double> front, back;
+      std::vector<double> front, back, offset;
       {
         std::lock_guard<std::mutex> lock(shellMutex);
         s = settings;
@@ -250,8 +252,9 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
         curved = shell->mesh.curved;
         front = shell->front;
         back = shell->back;
+        offset = shell->offset;
       }
-      return interaction::saveSession(dir, s, curved, shell->mesh.faces, front, back);
+      return interaction::saveSession(dir, s, curved, shell->mesh.faces, front, back, offset);
     };
     std::unique_ptr<interaction::SessionAutosave> autosave;
     if (!o->session.empty()) autosave = std::make_unique<interaction::SessionAutosave>(save);

@@ -30,6 +30,8 @@ XrTabletControl::XrTabletControl(XrTabletTargets targets, std::pair<double, doub
   s.step = float(p.stepVoxels);
   s.front = float(t_.settings.front);
   s.back = float(t_.settings.back);
+  s.offset = t_.shell.offset.empty() ? 0.0f : float(t_.shell.offset[0]);
+  s.offsetStep = float(minSpacing);
   s.lengthMax = float(
       std::max({10.0 * minSpacing, 2.0 * t_.settings.front, 2.0 * t_.settings.back}));
   s.context = t_.loop.miniatureVisible();  // the miniature is shown (--no-miniature: hidden)
@@ -103,6 +105,12 @@ Result<void> XrTabletControl::frame(XrTablet& tablet, double frameMs, double dt)
   }
   applySelection(a, selectModeBefore);
   if (a.lengthsChanged) TV_TRY(applyLengths());
+  if (a.offsetChanged) TV_TRY(applyOffsets([o = double(s.offset)](double) { return o; }));
+  if (a.layerStep != 0) {
+    const double d = a.layerStep * double(s.offsetStep);
+    s.offset += float(d);
+    TV_TRY(applyOffsets([d](double o) { return o + d; }));
+  }
   if (a.undo || a.redo) TV_TRY(undo(a.redo));
   if (s.panelWidth != widthBefore) applyPanelWidth();
   if (a.save && t_.save) {
@@ -119,13 +127,24 @@ Result<void> XrTabletControl::applyLengths() {
   interaction::ChangeSet cs;
   for (std::uint32_t v = 0; v < sh.front.size(); ++v) {
     if (sh.front[v] == state_.front && sh.back[v] == state_.back) continue;
+    const double o = sh.offset.empty() ? 0.0 : sh.offset[v];
     cs.changes.push_back({v, sh.front[v], state_.front, sh.back[v], state_.back, sh.mesh.curved[v],
-                          sh.mesh.curved[v]});
+                          sh.mesh.curved[v], o, o});
     sh.front[v] = state_.front;
     sh.back[v] = state_.back;
   }
   t_.settings.front = state_.front;
   t_.settings.back = state_.back;
+  if (cs.empty()) return {};
+  t_.interaction.undo().push(std::move(cs));
+  if (t_.markDirty) t_.markDirty();
+  return t_.renderer.updateShellVertices(sh, 0, std::uint32_t(sh.front.size()));
+}
+
+Result<void> XrTabletControl::applyOffsets(const std::function<double(double)>& f) {
+  std::lock_guard<std::mutex> lock(t_.shellMutex);
+  Shell& sh = t_.shell;
+  interaction::ChangeSet cs = interaction::mapOffsets(sh, f);
   if (cs.empty()) return {};
   t_.interaction.undo().push(std::move(cs));
   if (t_.markDirty) t_.markDirty();

@@ -57,6 +57,8 @@ class XrTabletControl {
 
  private:
   Result<void> applyLengths();
+  // Every vertex's slab offset to f(offset), one undo step.
+  Result<void> applyOffsets(const std::function<double(double)>& f);
   Result<void> undo(bool redo);
   void applyPanelWidth();
   void applySelection(const PanelActions& a, bool selectModeBefore);

@@ -21,6 +21,7 @@ struct VertexChange {
   double frontBefore = 0, frontAfter = 0;
   double backBefore = 0, backAfter = 0;
   glm::dvec3 curvedBefore{0.0}, curvedAfter{0.0};
+  double offsetBefore = 0, offsetAfter = 0;  // the signed slab offset (Shell::offset)
 };
 
 struct ChangeSet {

@@ -1,6 +1,7 @@
 // Session folders (spec §4): session.json (inputs, view and render
 // parameters, tool settings), curved.ply (current M_curv) and
-// ray_lengths.csv (`vertex,front,back`). Undo history is not persisted.
+// ray_lengths.csv (`vertex,front,back`, or `vertex,front,back,offset` when
+// some vertex has a slab offset). Undo history is not persisted.
 //
 // Crash safety: session.json is the single commit point. A save writes the
 // data files as curved.next.ply / ray_lengths.next.csv (each atomically:
@@ -87,13 +88,15 @@ struct SessionData {
   std::vector<glm::dvec3> curved;   // M_curv as stored (float precision, see restoreShell)
   std::vector<Face> faces;          // curved.ply's faces
   std::vector<double> front, back;  // per vertex, exactly as saved
+  std::vector<double> offset;       // per vertex (all 0 when the file has no offset column)
 };
 
 // Writes the session into dir (created if missing). curved, front and back
 // have one entry per vertex; faces are M_curv's (== M_flat's).
 Result<void> saveSession(const std::filesystem::path& dir, const SessionSettings& settings,
                          const std::vector<glm::dvec3>& curved, const std::vector<Face>& faces,
-                         const std::vector<double>& front, const std::vector<double>& back);
+                         const std::vector<double>& front, const std::vector<double>& back,
+                         const std::vector<double>& offset = {});
 Result<void> saveSession(const std::filesystem::path& dir, const SessionSettings& settings,
                          const Shell& shell);
 

@@ -16,6 +16,7 @@
 //           overshoots the mean, so the result stays >= 0. Sign is ignored.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string_view>
 #include <vector>
@@ -26,8 +27,10 @@
 
 namespace thinvol::interaction {
 
-enum class Tool { Front, Back, Both, Vertex, Smooth };
-std::string_view toString(Tool t);  // "front", "back", "both", "vertex", "smooth"
+// Offset paints the signed slab offset (Shell::offset, mm) like Front/Back
+// paint their lengths: sign +1 moves the slab away from the viewer.
+enum class Tool { Front, Back, Both, Vertex, Smooth, Offset };
+std::string_view toString(Tool t);  // "front", "back", "both", "vertex", "smooth", "offset"
 std::optional<Tool> parseTool(std::string_view s);
 
 struct ToolSettings {
@@ -73,5 +76,10 @@ void updateFramesAround(Shell& shell, const std::vector<std::uint32_t>& moved,
 // movedVertices, also the positions, then the normals, frames and fallback
 // counts around them (exact, as above).
 void applyChangeSet(Shell& shell, const ChangeSet& cs, bool forward);
+
+// Every vertex's slab offset to f(offset) (the panel's offset slider sets a
+// constant; a layer step adds one voxel, keeping what was painted); returns
+// what changed, for the undo stack.
+ChangeSet mapOffsets(Shell& shell, const std::function<double(double)>& f);
 
 }  // namespace thinvol::interaction

@@ -24,7 +24,7 @@ struct ShellVertex {
 };
 // Stream 1: per-vertex parameters, changed by thickness and overlay edits.
 struct ShellVertexParams {
-  float front, back;
+  float front, back, offset;
   float overlay[4];
 };
 

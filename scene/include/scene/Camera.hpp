@@ -3,6 +3,8 @@
 // free position, and the `--fit` framing of spec §3.
 #pragma once
 
+#include <vector>
+
 #include <optional>
 
 #include <glm/glm.hpp>
@@ -84,6 +86,12 @@ struct Camera {
   static Camera fit(const glm::dvec3& lo, const glm::dvec3& hi, int width, int height);
   // With only a width: H = round(W * h / w), at least 1.
   static int fitHeight(const glm::dvec3& lo, const glm::dvec3& hi, int width);
+  // `--fit --up U`: looking along -z at the points (M_flat) with the image's
+  // up along u (in the xy-plane, unit) and its right along (u.y, -u.x), the
+  // points' extent along those two axes framed; height 0: from its aspect.
+  // u = (0, 1) is fit(); u = (0, -1) the same picture turned by 180 degrees.
+  static Camera fitUp(const std::vector<glm::dvec3>& points, const glm::dvec2& up, int width,
+                      int height);
 };
 
 }  // namespace thinvol

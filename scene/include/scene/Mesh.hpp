@@ -81,6 +81,18 @@ struct MeshPairLoadOptions {
 Result<void> validateMeshPair(MeshPair& pair, const std::string& curvedName,
                               const std::string& flatName, std::vector<std::string>* warnings);
 
+// Faces of M_flat whose interiors overlap (a flattening that folds over or
+// wraps onto itself): the thin view shows one of them per pixel, the one
+// with the higher face index on the GPU (primitive order) and on the CPU
+// (TriangleBvh breaks ties of equal t by it). Edges and corners shared or
+// touching do not count. pairs is capped at maxPairs (then capped = true).
+struct FlatOverlap {
+  std::uint64_t pairs = 0;  // overlapping face pairs
+  std::uint64_t faces = 0;  // faces in at least one of them
+  bool capped = false;
+};
+FlatOverlap flatOverlaps(const MeshPair& mesh, std::uint64_t maxPairs = 1000000);
+
 // Reads both meshes and validates them.
 Result<MeshPair> loadMeshPair(const std::filesystem::path& curvedPath,
                               const MeshPairLoadOptions& options,

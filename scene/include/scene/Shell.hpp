@@ -19,6 +19,10 @@ struct Shell {
   std::vector<Frame> frames;        // C_v per vertex
   // Spec §2: front = -ℓ⁻ >= 0, back = ℓ⁺ >= 0, physical units, per vertex.
   std::vector<double> front, back;
+  // The signed slab offset per vertex (mm, positive away from the viewer):
+  // the segment is t in [offset - front, offset + back] along the
+  // transformed ray (the paper's ℓ⁻, ℓ⁺ are signed; --offset). 0 by default.
+  std::vector<double> offset;
   // Optional per-vertex colour overlay on the thin view (premultiplied rgba,
   // interpolated barycentrically, composited over the rendered colour):
   // selections, distortion and ray-crossing maps. Empty: none.
@@ -26,7 +30,8 @@ struct Shell {
   FallbackCounts fallbacks;  // taken while building normals and frames
   FrameTolerances tolerances;
 
-  // Builds adjacency, normals and frames; front/back set to constants.
+  // Builds adjacency, normals and frames; front/back set to constants,
+  // offset to 0.
   static Shell build(MeshPair mesh, double front, double back, const FrameTolerances& tol = {});
   void recomputeFrames();
 
