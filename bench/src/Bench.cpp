@@ -63,6 +63,7 @@ Result<BenchReport> runBench(const BenchConfig& config) {
 
   gpu::RendererOptions ro;
   ro.device.deviceIndex = config.device;
+  ro.timestamps = config.gpuTimestamps;
   auto renderer = gpu::Renderer::create(ro);
   std::unique_ptr<gpu::Renderer> owner;
   if (renderer) {

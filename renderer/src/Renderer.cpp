@@ -28,7 +28,7 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const RendererOptions& option
   r->classical_->setHardwareTrilinear(options.hardwareTrilinear);
   r->external_ = std::make_unique<ExternalTargetPass>(*r->device_, *r->allocator_);
   r->submitter_ = std::make_unique<FrameSubmitter>(*r->device_);
-  r->queries_ = timestampQueries(*r->device_, "frame");
+  if (options.timestamps) r->queries_ = timestampQueries(*r->device_, "frame");
   r->volumeLimits_ = options.volumeLimits;
   r->gpuMemory_ = options.gpuMemory;
   r->uploadBytesPerFrame_ = options.uploadBytesPerFrame;

@@ -158,6 +158,30 @@ TEST_F(BenchRun, TinyRunFollowsTheSchema) {
   EXPECT_EQ(std::size_t(std::count(text.begin(), text.end(), '\n')), d["sweeps"].size() + 1);
 }
 
+// Without GPU timestamps (as on a device that has none) the GPU-time ratios
+// are listed as not measured, never as -1 / -1 = 1.
+TEST_F(BenchRun, RatiosWithoutGpuTimestampsAreNotMeasured) {
+  fs::path json = dir / "bench.json";
+  RunResult r = run({"bench", "--tiny", "--no-gpu-timestamps", "--part",
+                     "thin_over_plain,views,ess_context", "--json", json.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto d = nlohmann::json::parse(slurp(json));
+  if (d["device"] == "none") GTEST_SKIP() << "no Vulkan device";
+  for (const char* name : {"thin_over_plain", "multiview_over_two_pass", "ess_speedup_context"}) {
+    EXPECT_FALSE(d["ratios"].contains(name)) << name << ": " << d["ratios"].dump();
+    ASSERT_TRUE(d.contains("ratios_not_measured")) << d.dump();
+    EXPECT_TRUE(d["ratios_not_measured"].contains(name)) << d["ratios_not_measured"].dump();
+  }
+  EXPECT_NE(r.err.find("not measured (no GPU timestamps)"), std::string::npos) << r.err;
+  // With them, the same parts measure every ratio.
+  RunResult with = run({"bench", "--tiny", "--part", "thin_over_plain,views", "--json",
+                        (dir / "with.json").string()});
+  ASSERT_EQ(with.code, 0) << with.err;
+  auto w = nlohmann::json::parse(slurp(dir / "with.json"));
+  EXPECT_GT(w["ratios"]["thin_over_plain"].get<double>(), 0.0);
+  EXPECT_GT(w["ratios"]["multiview_over_two_pass"].get<double>(), 0.0);
+}
+
 TEST_F(BenchRun, StreamingPartAlone) {
   fs::path json = dir / "streaming.json";
   RunResult r = run({"bench", "--tiny", "--part", "streaming", "--json", json.string()});

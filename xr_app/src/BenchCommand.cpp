@@ -21,6 +21,7 @@ CommandRun addBenchCommand(CLI::App& app, const GlobalOptions& g) {
     std::string zarrDir, zarrCodec = "blosc-lz4";
     std::uint64_t cacheMemoryMiB = 0;
     int renderWidth = 0;
+    bool noGpuTimestamps = false;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -52,6 +53,9 @@ CommandRun addBenchCommand(CLI::App& app, const GlobalOptions& g) {
                   "streaming: the rendered images' width (default 960, --quick 480; the height "
                   "follows the shell's aspect)")
       ->check(CLI::Range(16, 8192));
+  cmd->add_flag("--no-gpu-timestamps", o->noGpuTimestamps,
+                "Take no GPU timestamps (as a device without them): the GPU-time ratios are "
+                "then listed as not measured");
   return [o, &g]() -> Result<int> {
     if (o->quick && o->tiny) return badInput("--tiny", "cannot be combined with --quick");
     bench::BenchConfig c;
@@ -66,6 +70,7 @@ CommandRun addBenchCommand(CLI::App& app, const GlobalOptions& g) {
     c.zarrCodec = o->zarrCodec;
     c.cacheMemoryBytes = o->cacheMemoryMiB << 20;
     c.streamingRenderWidth = o->renderWidth;
+    c.gpuTimestamps = !o->noGpuTimestamps;
     if (!g.quiet)
       c.log = [](const std::string& line) { std::fprintf(stderr, "bench: %s\n", line.c_str()); };
     auto report = bench::runBench(c);

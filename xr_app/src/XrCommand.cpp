@@ -139,6 +139,9 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
       if (anyDataOption(*cmd))
         return badInput("--session",
                         o->session + " holds a session: give either it or the data options");
+      if (o->view.offset)
+        return badInput("--offset", "the session holds per-vertex offsets; use the tablet's "
+                                    "offset slider or layer buttons");
       auto opened = openSession(o->session, o->inputs);
       if (!opened) return opened.error();
       settings = opened->data.settings;

@@ -42,6 +42,9 @@ struct BenchConfig {
   // The streaming renders' width (0: per size, 960 for the full run; a GPU
   // takes 1920, the 1920 x 1080-class frame).
   int streamingRenderWidth = 0;
+  // --no-gpu-timestamps: the renderer takes none (GPU ratios are then not
+  // measured, as on a device without timestamps).
+  bool gpuTimestamps = true;
   // One progress line at a time (no newline); may be empty.
   std::function<void(const std::string&)> log;
 };

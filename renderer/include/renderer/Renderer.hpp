@@ -65,6 +65,9 @@ struct RendererOptions {
   // two frames (the coarsest level's bricks do not count).
   VkDeviceSize gpuMemory = 0;
   VkDeviceSize uploadBytesPerFrame = VkDeviceSize(64) << 20;
+  // Off: no timestamp queries, gpuMs stays -1, as on a device without them
+  // (a driver whose timestamps are unreliable; bench --no-gpu-timestamps).
+  bool timestamps = true;
 };
 
 // A paged volume's counters of one frame (all 0 for a volume set whole).
