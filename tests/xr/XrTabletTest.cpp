@@ -183,6 +183,10 @@ TEST_F(XrTablet, AimAndTriggerClickThePanelsWidgets) {
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   expectNoValidationMessages(r);
   EXPECT_EQ(r.err.find("xr: painting"), std::string::npos) << r.err;
+  // The tablet says where the panel's edges point on M_curv (the demo
+  // scroll's M_flat x runs along the sheet) and its scale.
+  EXPECT_NE(r.err.find("xr: tablet orientation panel centre: right "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("mm on the panel"), std::string::npos) << r.err;
 
   const json v = readJson(run.cap / "views.json");
   // Projection, floor, laser and tablet; the miniature (in the eyes) is off.

@@ -91,6 +91,7 @@ PanelActions Panel::draw(PanelState& s, float x, float y, float width, float hei
   ImGui::SameLine();
   ImGui::Text("%.3f mm a layer", s.offsetStep);
   ImGui::Checkbox("orientation and scale bar", &s.annotate);
+  if (s.annotate && !s.orientation.empty()) ImGui::TextWrapped("%s", s.orientation.c_str());
 
   ImGui::Separator();
   ImGui::Text("frame %.1f ms", s.frameMs);

@@ -25,6 +25,9 @@ struct PanelState {
   // Orientation labels and the scale bar over the thin view (desktop: on by
   // default, key A).
   bool annotate = true;
+  // XR: what the life-size panel's edges point to on M_curv and its scale
+  // (one line under that checkbox; empty: not shown).
+  std::string orientation;
   float step = 0.5f;                         // voxels of the smallest spacing
   bool context = false;                      // classical view instead of the thin view
   bool cropBox = true;                       // crop the classical view to the selection

@@ -166,7 +166,8 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
       if (!g.quiet) std::fprintf(stderr, "warning: %s\n", w.c_str());
     if (continueSession && o->view.overlay.empty()) o->view.overlay = settings.overlay;
     if (o->view.annotate)
-      return badInput("--annotate", "is not drawn in the headset yet (render and desktop draw it)");
+      return badInput("--annotate", "labels on the panel are not drawn yet; the tablet shows the "
+                                    "orientation and scale (on by default)");
     auto view = resolveView(o->view, scene);
     if (!view) return view.error();
     if (continueSession) keepSessionRenderOptions(view->params, settings.render, cmd);

@@ -23,6 +23,12 @@ const std::vector<ToolSettings>& xrToolCycle() {
     ToolSettings smooth;
     smooth.tool = Tool::Smooth;
     c.push_back(smooth);
+    for (int sign : {+1, -1}) {  // the slab offset, deeper / shallower
+      ToolSettings s;
+      s.tool = Tool::Offset;
+      s.sign = sign;
+      c.push_back(s);
+    }
     return c;
   }();
   return cycle;

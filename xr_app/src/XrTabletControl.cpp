@@ -65,6 +65,7 @@ Result<void> XrTabletControl::frame(XrTablet& tablet, double frameMs, double dt)
   const float widthBefore = s.panelWidth;
   const bool contextBefore = s.context;
 
+  updateOrientation();
   const PanelActions a = tablet.draw(s, dt);
 
   interaction::ToolSettings tool = before;
@@ -149,6 +150,34 @@ Result<void> XrTabletControl::applyOffsets(const std::function<double(double)>& 
   t_.interaction.undo().push(std::move(cs));
   if (t_.markDirty) t_.markDirty();
   return t_.renderer.updateShellVertices(sh, 0, std::uint32_t(sh.front.size()));
+}
+
+void XrTabletControl::updateOrientation() {
+  PanelState& s = state_;
+  if (!s.annotate) return;
+  const std::pair<std::size_t, float> key{s.undoCount + (s.canRedo ? 1u << 30 : 0u), s.panelWidth};
+  if (orientedAt_ && *orientedAt_ == key) return;
+  orientedAt_ = key;
+  std::lock_guard<std::mutex> lock(t_.shellMutex);
+  if (!annotator_) annotator_ = std::make_unique<ThinViewAnnotator>(t_.shell);
+  // The panel shows M_flat with its x to the right and y up, life-size
+  // times the panel's width over M_flat's.
+  const int w = 512;
+  const ViewAnnotation a =
+      annotator_->at(Camera::fit(t_.flatLo, t_.flatHi, w, Camera::fitHeight(t_.flatLo, t_.flatHi, w)));
+  if (!a.valid) {
+    s.orientation.clear();
+    return;
+  }
+  const double flatMm = t_.flatHi.x - t_.flatLo.x;
+  const double scale = flatMm > 0.0 ? 1000.0 * double(s.panelWidth) / flatMm : 0.0;
+  char line[160];
+  std::snprintf(line, sizeof line,
+                "panel centre: right %s, left %s, up %s, down %s; 1 mm of M_flat is %.3g mm on "
+                "the panel",
+                a.right.c_str(), a.left.c_str(), a.up.c_str(), a.down.c_str(), scale);
+  s.orientation = line;
+  if (t_.verbose) std::fprintf(stderr, "xr: tablet orientation %s\n", line);
 }
 
 Result<void> XrTabletControl::undo(bool redo) {

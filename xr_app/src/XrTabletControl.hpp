@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <optional>
 
@@ -23,6 +24,7 @@
 #include "XrTablet.hpp"
 #include "interaction/Session.hpp"
 #include "renderer/Renderer.hpp"
+#include "scene/Annotation.hpp"
 
 namespace thinvol::app {
 
@@ -62,6 +64,12 @@ class XrTabletControl {
   Result<void> undo(bool redo);
   void applyPanelWidth();
   void applySelection(const PanelActions& a, bool selectModeBefore);
+
+  // The panel's orientation line (PanelState::orientation), renewed when
+  // the strokes or the panel's width change.
+  void updateOrientation();
+  std::unique_ptr<ThinViewAnnotator> annotator_;
+  std::optional<std::pair<std::size_t, float>> orientedAt_;  // undo count, panel width
 
   std::optional<Box> crop_;  // what setCrop was last given
   // What crop_ was computed from: the selection's generation, the toggle,
