@@ -72,6 +72,9 @@ void printSamples(const LoadedScene& scene, double front, double back) {
                   s.p995, s.min, s.max);
   } else if (scene.source) {
     std::printf("  not sampled  (read lazily: nothing is read by check)\n");
+    std::printf("  default TF   from the coarsest level's samples when render, desktop or xr "
+                "open it\n");
+    return;
   } else if (sceneType(scene) == VoxelType::U8) {
     std::printf("  not sampled  (uint8: the value range rule)\n");
   } else {
