@@ -40,6 +40,7 @@ endif()
 file(GLOB THINVOL_CLI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 if(THINVOL_CLI_TEST_SOURCES)
   add_executable(thinvol_cli_tests ${THINVOL_CLI_TEST_SOURCES})
+  target_include_directories(thinvol_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/scene)
   target_link_libraries(thinvol_cli_tests PRIVATE thinvol_scene thinvol_warnings GTest::gtest_main
                                                   nlohmann_json::nlohmann_json)
   target_compile_definitions(thinvol_cli_tests PRIVATE THINVOL_BINARY="$<TARGET_FILE:thinvol>"

@@ -13,6 +13,7 @@
 #include <regex>
 
 #include "CliTestUtil.hpp"
+#include "TestPhantoms.hpp"
 #include "scene/Image.hpp"
 #include "scene/Mesh.hpp"
 #include "scene/Phantoms.hpp"
@@ -137,16 +138,13 @@ TEST_F(RealValuesCli, Colin27WithARasMeshNamesTheFlag) {
 TEST_F(RealValuesCli, Uint16DefaultWindowComesFromTheShellsSamples) {
   auto ph = thinvol::makePhantom("scroll");
   ASSERT_TRUE(ph.ok());
-  const glm::ivec3 d = ph->volume.dims();
-  thinvol::Volume v(d, thinvol::VoxelType::U16);
-  v.setOrigin(ph->volume.origin());
-  v.setSpacing(ph->volume.spacing());
-  for (int z = 0; z < d.z; ++z)
-    for (int y = 0; y < d.y; ++y)
-      for (int x = 0; x < d.x; ++x) v.setVoxel(x, y, z, 30000.0 + 2.0 * ph->volume.voxel(x, y, z));
-  v.setVoxel(0, 0, 0, 0.0);
-  v.setVoxel(d.x - 1, d.y - 1, d.z - 1, 65535.0);
-  v.updateStatistics();
+  const glm::ivec3 far = ph->volume.dims() - 1;
+  const thinvol::Volume v = thinvol::test::retypedVolume(
+      ph->volume, thinvol::VoxelType::U16, [&](int x, int y, int z, double value) {
+        if (x == 0 && y == 0 && z == 0) return 0.0;
+        if (glm::ivec3(x, y, z) == far) return 65535.0;
+        return 30000.0 + 2.0 * value;
+      });
   ASSERT_TRUE(thinvol::saveVolume(v, dir / "scan.nrrd").ok());
   ASSERT_TRUE(thinvol::writeMesh(dir / "curved.obj", ph->mesh.curved, ph->mesh.faces).ok());
   ASSERT_TRUE(thinvol::writeMesh(dir / "flat.obj", ph->mesh.flat, ph->mesh.faces).ok());
@@ -182,22 +180,13 @@ TEST_F(RealValuesCli, Uint16DefaultWindowComesFromTheShellsSamples) {
 TEST_F(RealValuesCli, CheckCountsNonFiniteVoxels) {
   auto ph = thinvol::makePhantom("dome");
   ASSERT_TRUE(ph.ok());
-  const glm::ivec3 d = ph->volume.dims();
-  thinvol::Volume v(d, thinvol::VoxelType::F32);
-  v.setOrigin(ph->volume.origin());
-  v.setSpacing(ph->volume.spacing());
   std::size_t bad = 0;
-  for (int z = 0; z < d.z; ++z)
-    for (int y = 0; y < d.y; ++y)
-      for (int x = 0; x < d.x; ++x) {
-        double value = ph->volume.voxel(x, y, z) / 255.0;
-        if ((x * 7 + y * 3 + z) % 101 == 0) {
-          value = (x % 2) ? std::numeric_limits<double>::quiet_NaN() : HUGE_VAL;
-          ++bad;
-        }
-        v.setVoxel(x, y, z, value);
-      }
-  v.updateStatistics();
+  const thinvol::Volume v = thinvol::test::retypedVolume(
+      ph->volume, thinvol::VoxelType::F32, [&](int x, int y, int z, double value) {
+        if ((x * 7 + y * 3 + z) % 101 != 0) return value / 255.0;
+        ++bad;
+        return (x % 2) ? std::numeric_limits<double>::quiet_NaN() : HUGE_VAL;
+      });
   ASSERT_TRUE(thinvol::saveVolume(v, dir / "float.nrrd").ok());
   ASSERT_TRUE(thinvol::writeMesh(dir / "curved.obj", ph->mesh.curved, ph->mesh.faces).ok());
   ASSERT_TRUE(thinvol::writeMesh(dir / "flat.obj", ph->mesh.flat, ph->mesh.faces).ok());

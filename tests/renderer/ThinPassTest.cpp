@@ -173,16 +173,9 @@ TEST_F(ThinPassTest, EveryVoxelTypeMatchesCpuReference) {
   };
   for (Case k : {Case{VoxelType::U16, 257.0, 0.0}, Case{VoxelType::I16, 100.0, -12000.0},
                  Case{VoxelType::F32, 1.0 / 255.0, 0.0}}) {
-    const glm::ivec3 d = ph.volume.dims();
-    Volume v(d, k.type);
-    v.setOrigin(ph.volume.origin());
-    v.setSpacing(ph.volume.spacing());
-    v.setDirection(ph.volume.direction());
-    for (int z = 0; z < d.z; ++z)
-      for (int y = 0; y < d.y; ++y)
-        for (int x = 0; x < d.x; ++x)
-          v.setVoxel(x, y, z, ph.volume.voxel(x, y, z) * k.scale + k.offset);
-    v.updateStatistics();
+    const Volume v = test::retypedVolume(ph.volume, k.type, [&](int, int, int, double value) {
+      return value * k.scale + k.offset;
+    });
     for (RenderMode m : {RenderMode::Dvr, RenderMode::Iso}) {
       RenderParams p = phantomParams(ph, m);
       p.tfMin = p.tfMin * k.scale + k.offset;

@@ -43,18 +43,12 @@ const TypeCase kTypes[] = {
 };
 
 Volume retyped(const Volume& src, const TypeCase& k) {
-  const glm::ivec3 d = src.dims();
-  Volume v(d, k.type);
-  v.setOrigin(src.origin());
-  v.setSpacing(src.spacing());
-  v.setDirection(src.direction());
-  for (int z = 0; z < d.z; ++z)
-    for (int y = 0; y < d.y; ++y)
-      for (int x = 0; x < d.x; ++x) v.setVoxel(x, y, z, src.voxel(x, y, z) * k.scale + k.offset);
-  v.setVoxel(0, 0, 0, k.low);
-  v.setVoxel(d.x - 1, d.y - 1, d.z - 1, k.high);
-  v.updateStatistics();
-  return v;
+  const glm::ivec3 far = src.dims() - 1;
+  return retypedVolume(src, k.type, [&](int x, int y, int z, double v) {
+    if (x == 0 && y == 0 && z == 0) return k.low;
+    if (glm::ivec3(x, y, z) == far) return k.high;
+    return v * k.scale + k.offset;
+  });
 }
 
 RenderParams scaled(RenderParams p, const TypeCase& k) {
@@ -118,17 +112,7 @@ TEST_F(ValueRangeTest, ConstantUint16ValuePreintegratedEqualsPostClassified) {
   const Phantom& ph = cachedPhantom("scroll");
   const Shell shell = phantomShell(ph);
   const Camera cam = fitCamera(shell, 64);
-  Volume v(ph.volume.dims(), VoxelType::U16);
-  v.setOrigin(ph.volume.origin());
-  v.setSpacing(ph.volume.spacing());
-  v.setDirection(ph.volume.direction());
-  const glm::ivec3 d = v.dims();
-  for (int z = 0; z < d.z; ++z)
-    for (int y = 0; y < d.y; ++y)
-      for (int x = 0; x < d.x; ++x) v.setVoxel(x, y, z, 30025.0);
-  v.setVoxel(0, 0, 0, 0.0);
-  v.setVoxel(d.x - 1, d.y - 1, d.z - 1, 65535.0);
-  v.updateStatistics();
+  const Volume v = retyped(ph.volume, {VoxelType::U16, 0.0, 30025.0, 0.0, 65535.0});
   RenderParams p = phantomParams(ph, RenderMode::Dvr);
   p.tfMin = 29825.0;
   p.tfMax = 30225.0;

@@ -19,6 +19,22 @@ inline const Phantom& cachedPhantom(const std::string& name) {
   return it->second;
 }
 
+// src's grid and placement as `type`, voxel (x, y, z) = f(x, y, z, src's
+// value), statistics updated.
+template <class F>
+Volume retypedVolume(const Volume& src, VoxelType type, F f) {
+  const glm::ivec3 d = src.dims();
+  Volume v(d, type);
+  v.setOrigin(src.origin());
+  v.setSpacing(src.spacing());
+  v.setDirection(src.direction());
+  for (int z = 0; z < d.z; ++z)
+    for (int y = 0; y < d.y; ++y)
+      for (int x = 0; x < d.x; ++x) v.setVoxel(x, y, z, f(x, y, z, src.voxel(x, y, z)));
+  v.updateStatistics();
+  return v;
+}
+
 inline std::filesystem::path testOutputDir() {
   const char* d = std::getenv("THINVOL_TEST_OUTPUT_DIR");
   std::filesystem::path p =
