@@ -142,13 +142,14 @@ void drawAnnotation(ImageRGBA& img, const ViewAnnotation& a) {
   drawLabel(img, (img.width - width(a.down)) / 2, img.height - h - m, a.down, s);
   drawLabel(img, m, (img.height - h) / 2, a.left, s);
   drawLabel(img, img.width - width(a.right) - m, (img.height - h) / 2, a.right, s);
-  // The bar, bottom left, its length above it.
+  // The bar, bottom left, its length to its right (clear of the left and
+  // bottom labels also on a picture only a few lines high).
   const int x0 = 2 * m, y1 = img.height - 2 * m - h, th = std::max(2, s * 2);
   fillRect(img, x0 - 1, y1 - th - 1, x0 + a.barPixels + 1, y1 + 1, glm::vec4(0, 0, 0, 1));
   fillRect(img, x0, y1 - th, x0 + a.barPixels, y1, glm::vec4(1, 1, 1, 1));
   char text[32];
   std::snprintf(text, sizeof text, "%g mm", a.barMm);
-  drawLabel(img, x0, y1 - th - h - m, text, s);
+  drawLabel(img, x0 + a.barPixels + 2 * m, y1 - (th + h) / 2, text, s);
 }
 
 }  // namespace thinvol

@@ -9,10 +9,13 @@
 //                                                    hold 2 s, release → "xr: grab released"
 //   A (thumbstick x = 1), A (thumbstick y = −1), B → "xr: tool ..." each; held
 //                                                    1 s more, released for 2 s
+//   left thumbstick forward twice, left A          → "xr: layer +1 voxel" x2,
+//                                                    "xr: layer -1 voxel"
 // then SIGTERM, which ends the session cleanly and saves it. The saved ray
 // lengths changed where the brush cone (from P0, the initial panel pose)
 // has weight and nowhere else; the panel moved by P1 − P0; three tool steps
-// (both + → both − → front + → both −); strength up, cone narrower.
+// (both + → both − → front + → both −); strength up, cone narrower; every
+// vertex's slab offset one voxel deeper.
 #include <atomic>
 #include <mutex>
 #include <set>
@@ -147,6 +150,26 @@ TEST_F(XrRemote, ControllerPaintsGrabsAndCyclesTools) {
     });
     sleepS(2.0);
   }
+  // The left hand steps the layer: its thumbstick flicked forward twice
+  // (deeper), then its lower face button (A: shallower).
+  auto editLeft = [&](auto f) {
+    std::lock_guard<std::mutex> lock(stateMutex);
+    f(state.left);
+  };
+  for (int k = 1; ok && k <= 2; ++k) {
+    editLeft([](RemoteController& l) { l.thumbstick[1] = 1.0f; });
+    ok = waitFor("xr: layer +1 voxel", k, 30);
+    sleepS(0.5);
+    editLeft([](RemoteController& l) { l.thumbstick[1] = 0.0f; });
+    sleepS(1.0);
+  }
+  if (ok) {
+    editLeft([](RemoteController& l) { l.aClick = true; });
+    ok = waitFor("xr: layer -1 voxel", 1, 30);
+    sleepS(0.5);
+    editLeft([](RemoteController& l) { l.aClick = false; });
+    sleepS(1.0);
+  }
   if (!exited) {
     ::kill(pid, SIGTERM);
     const auto until = Clock::now() + std::chrono::seconds(60);
@@ -173,9 +196,10 @@ TEST_F(XrRemote, ControllerPaintsGrabsAndCyclesTools) {
   // Tools: A, A, B from "both +".
   const json v = readJson(cap / "views.json");
   EXPECT_EQ(v.at("tool").at("changes").get<int>(), 3) << v.dump(2);
-  // Projection, floor, the laser ray and the tablet card; the miniature is
-  // in the eyes (the projection layer).
-  EXPECT_EQ(v.at("layers").get<int>(), 4);
+  // Projection, floor, the panel's labels, the laser ray and the tablet
+  // card; the miniature is in the eyes (the projection layer).
+  EXPECT_EQ(v.at("layers").get<int>(), 5);
+  EXPECT_TRUE(v.at("panel_labels").at("shown").get<bool>());
   EXPECT_TRUE(v.at("miniature").at("visible").get<bool>());
   EXPECT_EQ(v.at("tool").at("tool").get<std::string>(), "both");
   EXPECT_EQ(v.at("tool").at("sign").get<int>(), -1);
@@ -235,6 +259,11 @@ TEST_F(XrRemote, ControllerPaintsGrabsAndCyclesTools) {
   EXPECT_GT(strong, 0u);
   EXPECT_GT(changed, 0u);
   EXPECT_EQ(data->settings.tool.sign, -1);  // the tool in use is saved
+  // Two steps deeper, one back: every vertex's offset is one voxel of the
+  // smallest spacing; the strokes' lengths are untouched by it.
+  const double voxel = phantom->volume.minSpacing();
+  ASSERT_EQ(data->offset.size(), flat.size());
+  for (std::size_t i = 0; i < flat.size(); ++i) ASSERT_NEAR(data->offset[i], voxel, 1e-6) << i;
   std::printf("[ xr remote ] %zu vertices changed, %zu in the cone, %zu of weight > 0.3\n", changed,
               inCone, strong);
 }

@@ -46,7 +46,7 @@ TEST_F(XrSimulated, EyesEqualTheRendererAtTheReportedPoses) {
   EXPECT_EQ(v.at("frames_rendered").get<int>(), 3);
   // The projection layer and the floor grid (a quad layer; the core
   // validation layer checks its struct); the miniature is in the eyes.
-  EXPECT_EQ(v.at("layers").get<int>(), 2);
+  EXPECT_EQ(v.at("layers").get<int>(), 3);  // projection, floor, the panel's labels
   const glm::dmat4 T_flat_local =
       glm::inverse(matrixOf(v.at("panel").at("T_local_flat_column_major")));
   // Spec §5: the panel's centre at (0, 0, -1.2) m; at --panel-width 1 the

@@ -18,10 +18,15 @@
 #include <mutex>
 
 #include "RemoteClient.hpp"
+#include "SceneInputs.hpp"
+#include "ViewOptions.hpp"
 #include "XrTablet.hpp"
+#include "XrTabletControl.hpp"
 #include "XrTestUtil.hpp"
 #include "interaction/Selection.hpp"
 #include "interaction/Session.hpp"
+#include "scene/Annotation.hpp"
+#include "scene/Image.hpp"
 #include "scene/Phantoms.hpp"
 
 namespace thinvol::test {
@@ -189,8 +194,59 @@ TEST_F(XrTablet, AimAndTriggerClickThePanelsWidgets) {
   EXPECT_NE(r.err.find("mm on the panel"), std::string::npos) << r.err;
 
   const json v = readJson(run.cap / "views.json");
-  // Projection, floor, laser and tablet; the miniature (in the eyes) is off.
-  EXPECT_EQ(v.at("layers").get<int>(), 4);
+  // Projection, floor, the panel's labels, laser and tablet; the miniature
+  // (in the eyes) is off.
+  EXPECT_EQ(v.at("layers").get<int>(), 5);
+  // The labels over the panel: what the demo scroll's shell says at M_flat's
+  // centre, on a quad over M_flat's box where the panel is, transparent but
+  // for the text and the bar near the edges.
+  const json& pl = v.at("panel_labels");
+  ASSERT_TRUE(pl.at("shown").get<bool>()) << pl.dump();
+  {
+    app::SceneInputOptions in;
+    in.demo = "scroll";
+    in.quiet = true;
+    auto scene = app::loadScene(in);
+    ASSERT_TRUE(scene.ok());
+    auto view = app::resolveView(app::ViewOptions{}, *scene);
+    ASSERT_TRUE(view.ok());
+    const Shell shell = Shell::build(std::move(scene->mesh), view->front, view->back);
+    glm::dvec3 lo, hi;
+    shell.flatBounds(lo, hi);
+    const ViewAnnotation a = annotateThinView(shell, app::panelLabelCamera(lo, hi));
+    ASSERT_TRUE(a.valid);
+    EXPECT_EQ(pl.at("right").get<std::string>(), a.right);
+    EXPECT_EQ(pl.at("left").get<std::string>(), a.left);
+    EXPECT_EQ(pl.at("up").get<std::string>(), a.up);
+    EXPECT_EQ(pl.at("down").get<std::string>(), a.down);
+    EXPECT_EQ(pl.at("bar_mm").get<double>(), a.barMm);
+    const glm::dmat4 T = matrixOf(v.at("panel").at("T_local_flat_column_major"));
+    const app::PanelOverlayPlace place = app::panelOverlayPlace(T, lo, hi);
+    EXPECT_LT(glm::length(poseOf(pl.at("pose")).position - place.pose.position), 1e-6);
+    EXPECT_NEAR(pl.at("size_m").at(0).get<double>(), place.size.x, 1e-9);
+    EXPECT_NEAR(pl.at("size_m").at(1).get<double>(), place.size.y, 1e-9);
+  }
+  auto labels = readPngRGBA(run.cap / "panel_labels.png");
+  ASSERT_TRUE(labels.ok()) << labels.error().message();
+  EXPECT_EQ(labels->width, pl.at("width").get<int>());
+  EXPECT_EQ(labels->height, pl.at("height").get<int>());
+  int centre = 0, top = 0, bottom = 0, left = 0, right = 0;
+  const int W = labels->width, H = labels->height;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      if (labels->at(x, y).a <= 0.0f) continue;
+      const bool midX = x > 0.3 * W && x < 0.7 * W, midY = y > 0.3 * H && y < 0.7 * H;
+      centre += midX && midY;
+      top += midX && y < 0.3 * H;
+      bottom += midX && y > 0.7 * H;
+      left += midY && x < 0.3 * W;
+      right += midY && x > 0.7 * W;
+    }
+  EXPECT_EQ(centre, 0);
+  EXPECT_GT(top, 20);
+  EXPECT_GT(bottom, 20);
+  EXPECT_GT(left, 20);
+  EXPECT_GT(right, 20);
   EXPECT_FALSE(v.at("miniature").at("visible").get<bool>());
   EXPECT_EQ(v.at("tool").at("tool").get<std::string>(), "both");
   EXPECT_EQ(v.at("tool").at("sign").get<int>(), -1);

@@ -7,11 +7,15 @@
 #include <fstream>
 #include <random>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "XrBindings.hpp"
 #include "XrBrushFeedback.hpp"
 #include "XrEyeCamera.hpp"
 #include "XrRoomLayers.hpp"
+#include "XrInput.hpp"
 #include "XrTablet.hpp"
+#include "XrTabletControl.hpp"
 #include "scene/Phantoms.hpp"
 
 namespace thinvol::app {
@@ -250,6 +254,55 @@ TEST(XrTabletGeometry, PoseAndHit) {
   EXPECT_FALSE(XrTabletGeometry::hit(t, t.position + 0.11 * xAxis + 0.3 * n, -n));
   EXPECT_FALSE(XrTabletGeometry::hit(t, t.position + 0.3 * n, n));
   EXPECT_FALSE(XrTabletGeometry::hit(t, t.position + 0.3 * n, xAxis));
+}
+
+// The left thumbstick as a layer detent: one step per flick past 0.7 of
+// either sign, none while held, the next only after it came back inside 0.3.
+TEST(XrInput, StickFlickStepsOncePerFlick) {
+  StickFlick f;
+  EXPECT_EQ(f.update(0.0f), 0);
+  EXPECT_EQ(f.update(0.69f), 0);
+  EXPECT_EQ(f.update(0.75f), 1);
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(f.update(1.0f), 0);  // held
+  EXPECT_EQ(f.update(0.4f), 0);   // not back inside 0.3
+  EXPECT_EQ(f.update(0.9f), 0);
+  EXPECT_EQ(f.update(0.1f), 0);   // re-armed
+  EXPECT_EQ(f.update(-0.8f), -1);
+  EXPECT_EQ(f.update(0.8f), 0);   // straight across: not re-armed on the way
+  EXPECT_EQ(f.update(0.0f), 0);
+  EXPECT_EQ(f.update(0.8f), 1);
+}
+
+// The labels' quad covers M_flat's box on the panel: its corners are the
+// box's corners placed by T_local_flat (turned, scaled, moved), and the
+// labels' camera maps that box onto the whole image.
+TEST(XrRoomLayers, PanelLabelsCoverTheFlatBox) {
+  const glm::dvec3 lo(-120, 30, -2), hi(260, 130, 3);
+  glm::dmat4 T = defaultPanelPose(lo, hi, 0.9);
+  T = glm::rotate(glm::dmat4(1.0), 0.4, glm::normalize(glm::dvec3(0.3, 1.0, 0.2))) * T;
+  T[3] += glm::dvec4(0.2, -0.1, 0.3, 0.0);
+  const PanelOverlayPlace p = panelOverlayPlace(T, lo, hi);
+  EXPECT_NEAR(p.size.x, 0.9, 1e-12);
+  EXPECT_NEAR(p.size.y, 0.9 * 100.0 / 380.0, 1e-12);
+  for (int sx : {-1, 1})
+    for (int sy : {-1, 1}) {
+      const glm::dvec3 quadCorner =
+          p.pose.position + p.pose.orientation * glm::dvec3(0.5 * sx * p.size.x, 0.5 * sy * p.size.y, 0);
+      const glm::dvec3 flat(sx < 0 ? lo.x : hi.x, sy < 0 ? lo.y : hi.y, 0.0);
+      const glm::dvec3 want(T * glm::dvec4(flat, 1.0));
+      EXPECT_LT(glm::length(quadCorner - want), 1e-9) << sx << " " << sy;
+    }
+  const Camera c = panelLabelCamera(lo, hi);
+  EXPECT_EQ(c.width, kPanelLabelPixels);
+  EXPECT_EQ(c.height, int(std::lround(kPanelLabelPixels * 100.0 / 380.0)));
+  const Ray first = c.pixelRay(0, 0), last = c.pixelRay(c.width - 1, c.height - 1);
+  EXPECT_NEAR(first.origin.x, lo.x + 0.5 * 380.0 / c.width, 1e-9);
+  EXPECT_NEAR(first.origin.y, hi.y - 0.5 * 100.0 / c.height, 1e-9);
+  EXPECT_NEAR(last.origin.x, hi.x - 0.5 * 380.0 / c.width, 1e-9);
+  // A tall, narrow box: the longer side has the pixels, the other at least 64.
+  const Camera tall = panelLabelCamera(glm::dvec3(0), glm::dvec3(1, 1000, 0));
+  EXPECT_EQ(tall.height, kPanelLabelPixels);
+  EXPECT_EQ(tall.width, 64);
 }
 
 }  // namespace

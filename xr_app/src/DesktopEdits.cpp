@@ -340,7 +340,8 @@ void DesktopApp::drawAnnotation() {
   const ViewAnnotation& a = annotation_;
   if (!a.valid) return;
   // The labels at the middle of the view's edges, the bar at its bottom left
-  // (in the camera's pixels, which are the view's).
+  // with its length to its right (in the camera's pixels, which are the
+  // view's).
   ImDrawList* dl = ImGui::GetForegroundDrawList();
   const float w = float(viewWidth_), h = float(viewHeight_), m = 6.0f;
   auto label = [&](const std::string& t, float x, float y) {
@@ -360,8 +361,9 @@ void DesktopApp::drawAnnotation() {
   char text[32];
   std::snprintf(text, sizeof text, "%g mm", a.barMm);
   const float th = ImGui::CalcTextSize(text).y;
-  dl->AddText(ImVec2(x0 + 1, y1 - 8 - th + 1), IM_COL32(0, 0, 0, 255), text);
-  dl->AddText(ImVec2(x0, y1 - 8 - th), IM_COL32(255, 255, 255, 255), text);
+  const ImVec2 at(x0 + len + 2.0f * m, y1 - 2.0f - 0.5f * th);  // right of the bar
+  dl->AddText(ImVec2(at.x + 1, at.y + 1), IM_COL32(0, 0, 0, 255), text);
+  dl->AddText(at, IM_COL32(255, 255, 255, 255), text);
 }
 
 void DesktopApp::drawBrushFeedback() {

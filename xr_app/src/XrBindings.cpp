@@ -21,18 +21,27 @@ XrBindingTable defaultXrBindings() {
   // Spec §5: trigger value = pressure, squeeze = grab, thumbstick x/y =
   // strength/size, A/B = next/previous tool. Controllers without A/B use
   // the menu button (next) and, where there is one, the trackpad click.
+  // The left hand steps the layer (the slab offset, one voxel): its upper
+  // face button (B / Y) deeper, the lower one (A / X) shallower, and its
+  // thumbstick flicked forward / back.
   t["/interaction_profiles/khr/simple_controller"] =
       poses({{"trigger", {r + "select/click"}}, {"next_tool", {r + "menu/click"}}});
   t["/interaction_profiles/valve/index_controller"] = poses({{"trigger", {r + "trigger/value"}},
                                                              {"squeeze", {r + "squeeze/value"}},
                                                              {"thumbstick", {r + "thumbstick"}},
                                                              {"next_tool", {r + "a/click"}},
-                                                             {"previous_tool", {r + "b/click"}}});
+                                                             {"previous_tool", {r + "b/click"}},
+                                                             {"layer_deeper", {l + "b/click"}},
+                                                             {"layer_shallower", {l + "a/click"}},
+                                                             {"layer_stick", {l + "thumbstick"}}});
   t["/interaction_profiles/oculus/touch_controller"] = poses({{"trigger", {r + "trigger/value"}},
                                                               {"squeeze", {r + "squeeze/value"}},
                                                               {"thumbstick", {r + "thumbstick"}},
                                                               {"next_tool", {r + "a/click"}},
-                                                              {"previous_tool", {r + "b/click"}}});
+                                                              {"previous_tool", {r + "b/click"}},
+                                                              {"layer_deeper", {l + "y/click"}},
+                                                              {"layer_shallower", {l + "x/click"}},
+                                                              {"layer_stick", {l + "thumbstick"}}});
   t["/interaction_profiles/htc/vive_controller"] = poses({{"trigger", {r + "trigger/value"}},
                                                           {"squeeze", {r + "squeeze/click"}},
                                                           {"thumbstick", {r + "trackpad"}},
@@ -42,7 +51,8 @@ XrBindingTable defaultXrBindings() {
              {"squeeze", {r + "squeeze/click"}},
              {"thumbstick", {r + "thumbstick"}},
              {"next_tool", {r + "menu/click"}},
-             {"previous_tool", {r + "trackpad/click"}}});
+             {"previous_tool", {r + "trackpad/click"}},
+             {"layer_stick", {l + "thumbstick"}}});
   return t;
 }
 

@@ -16,7 +16,8 @@ namespace thinvol::app {
 // The actions of the XR app, by their names in bindings.toml.
 inline const std::vector<std::string>& xrActionNames() {
   static const std::vector<std::string> names = {
-      "aim_pose", "grip_pose", "trigger", "squeeze", "thumbstick", "next_tool", "previous_tool"};
+      "aim_pose",      "grip_pose",    "trigger",         "squeeze",    "thumbstick",
+      "next_tool",     "previous_tool", "layer_deeper",   "layer_shallower", "layer_stick"};
   return names;
 }
 

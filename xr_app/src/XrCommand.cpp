@@ -165,9 +165,6 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
     for (const auto& w : scene.warnings)
       if (!g.quiet) std::fprintf(stderr, "warning: %s\n", w.c_str());
     if (continueSession && o->view.overlay.empty()) o->view.overlay = settings.overlay;
-    if (o->view.annotate)
-      return badInput("--annotate", "labels on the panel are not drawn yet; the tablet shows the "
-                                    "orientation and scale (on by default)");
     auto view = resolveView(o->view, scene);
     if (!view) return view.error();
     if (continueSession) keepSessionRenderOptions(view->params, settings.render, cmd);
@@ -340,6 +337,13 @@ CommandRun addXrCommand(CLI::App& app, const GlobalOptions& g) {
         tabletControl->setStreaming(streamStatus(streamer->progress()));
       }
       room->append(layers);
+      tabletControl->updateLabels();
+      if (auto labels = tabletControl->takePanelLabels()) {
+        room->setPanelLabels(*quadUpload, *labels);
+        loop.setPanelLabels(tabletControl->panelLabels(), *labels);
+      }
+      room->appendPanelLabels(inter->T_local_flat(), lo, hi, layers);
+      if (in.layerStep != 0 && tabletError) tabletError = tabletControl->stepLayer(in.layerStep);
       room->appendLaser(*quadUpload, in.rightAim, inter->T_local_flat(), loop.headPosition(),
                         layers);
       if (in.leftGrip.valid) {

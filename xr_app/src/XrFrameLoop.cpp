@@ -365,6 +365,21 @@ Result<void> XrFrameLoop::writeCapture(const std::string& dir, const XrFrameStat
   glm::dvec3 lo, hi;
   shell_.flatBounds(lo, hi);
   const glm::dvec3 centre = glm::dvec3(T * glm::dvec4(0.5 * (lo + hi), 1.0));
+  json labels = {{"shown", panelLabels_.valid && panelLabelsImage_.width > 0}};
+  if (labels["shown"].get<bool>()) {
+    TV_TRY(writePng(fs_::path(dir) / "panel_labels.png", panelLabelsImage_));
+    const PanelOverlayPlace place = panelOverlayPlace(T, lo, hi);
+    labels.update({{"right", panelLabels_.right},
+                   {"left", panelLabels_.left},
+                   {"up", panelLabels_.up},
+                   {"down", panelLabels_.down},
+                   {"bar_mm", panelLabels_.barMm},
+                   {"bar_pixels", panelLabels_.barPixels},
+                   {"width", panelLabelsImage_.width},
+                   {"height", panelLabelsImage_.height},
+                   {"pose", poseJson(place.pose)},
+                   {"size_m", {place.size.x, place.size.y}}});
+  }
   const auto& tool = interaction_.tool();
   json hand = json::object();
   if (in.rightAim.valid) hand["right_aim"] = poseJson(in.rightAim.pose);
@@ -392,6 +407,7 @@ Result<void> XrFrameLoop::writeCapture(const std::string& dir, const XrFrameStat
               {"gpu_ms_last", lastGpuMs_},
               {"layers", lastLayerCount_},
               {"miniature", mini},
+              {"panel_labels", labels},
               {"hands", hand}};
   const std::string text = doc.dump(2) + "\n";
   return writeBytesAtomically(fs_::path(dir) / "views.json", text.data(), text.size());

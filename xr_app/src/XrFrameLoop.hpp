@@ -8,7 +8,7 @@
 // room (miniaturePlacement), drawn depth-correct in both eyes.
 // --capture writes the eyes and views.json (the poses, fields of view,
 // cameras, the panel placement and the miniature a test needs to reproduce
-// the frame, and the selection).
+// the frame, the selection and the panel's labels).
 #pragma once
 
 #include <atomic>
@@ -26,6 +26,7 @@
 #include "XrRoomLayers.hpp"
 #include "XrSwapchains.hpp"
 #include "renderer/Renderer.hpp"
+#include "scene/Annotation.hpp"
 
 namespace thinvol::app {
 
@@ -78,6 +79,12 @@ class XrFrameLoop {
   void setMiniatureVisible(bool on) { miniatureVisible_ = on; }
   bool miniatureVisible() const { return miniatureVisible_; }
   void setMiniatureCrop(std::optional<Box> crop) { miniatureCrop_ = std::move(crop); }
+  // The labels drawn over the panel (XrRoomLayers::setPanelLabels), for
+  // --capture: views.json's panel_labels and panel_labels.png.
+  void setPanelLabels(const ViewAnnotation& labels, const ImageRGBA& image) {
+    panelLabels_ = labels;
+    panelLabelsImage_ = image;
+  }
   // The last whole frame's wall time (ms; 0 before the second frame).
   double lastFrameMs() const { return lastFrameMs_; }
   // The eyes' cameras of the last rendered frame (M_flat's frame), empty
@@ -119,6 +126,8 @@ class XrFrameLoop {
   std::optional<double> stageFloorY_;  // STAGE's floor in LOCAL, once located
   bool miniatureVisible_ = true;
   std::optional<Box> miniatureCrop_;
+  ViewAnnotation panelLabels_;
+  ImageRGBA panelLabelsImage_;
   std::optional<gpu::Miniature> lastMiniature_;  // the last rendered frame's, for --capture
   glm::dvec3 head_{0.0};
   double lastFrameMs_ = 0.0;

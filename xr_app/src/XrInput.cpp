@@ -17,6 +17,17 @@ XrPath toPath(XrInstance instance, const std::string& s) {
 
 }  // namespace
 
+int StickFlick::update(float value) {
+  const float a = value < 0.0f ? -value : value;
+  if (!armed_) {
+    if (a < kFlickOff) armed_ = true;
+    return 0;
+  }
+  if (a <= kFlickOn) return 0;
+  armed_ = false;
+  return value > 0.0f ? +1 : -1;
+}
+
 XrInput::XrInput(const XrProgram& program, const XrBindingTable& bindings, bool quiet)
     : program_(program) {
   XrInstance inst = program.instance();
@@ -31,16 +42,19 @@ XrInput::XrInput(const XrProgram& program, const XrBindingTable& bindings, bool 
     const char* name;
     const char* label;
     XrActionType type;
-    bool bothHands;
+    int hands;  // 0: right, 1: left, 2: both
   };
   const Spec specs[] = {
-      {"aim_pose", "Brush pointer", XR_ACTION_TYPE_POSE_INPUT, true},
-      {"grip_pose", "Grip", XR_ACTION_TYPE_POSE_INPUT, true},
-      {"trigger", "Brush pressure", XR_ACTION_TYPE_FLOAT_INPUT, false},
-      {"squeeze", "Grab the panel", XR_ACTION_TYPE_FLOAT_INPUT, false},
-      {"thumbstick", "Brush strength and size", XR_ACTION_TYPE_VECTOR2F_INPUT, false},
-      {"next_tool", "Next tool", XR_ACTION_TYPE_BOOLEAN_INPUT, false},
-      {"previous_tool", "Previous tool", XR_ACTION_TYPE_BOOLEAN_INPUT, false},
+      {"aim_pose", "Brush pointer", XR_ACTION_TYPE_POSE_INPUT, 2},
+      {"grip_pose", "Grip", XR_ACTION_TYPE_POSE_INPUT, 2},
+      {"trigger", "Brush pressure", XR_ACTION_TYPE_FLOAT_INPUT, 0},
+      {"squeeze", "Grab the panel", XR_ACTION_TYPE_FLOAT_INPUT, 0},
+      {"thumbstick", "Brush strength and size", XR_ACTION_TYPE_VECTOR2F_INPUT, 0},
+      {"next_tool", "Next tool", XR_ACTION_TYPE_BOOLEAN_INPUT, 0},
+      {"previous_tool", "Previous tool", XR_ACTION_TYPE_BOOLEAN_INPUT, 0},
+      {"layer_deeper", "Layer deeper", XR_ACTION_TYPE_BOOLEAN_INPUT, 1},
+      {"layer_shallower", "Layer shallower", XR_ACTION_TYPE_BOOLEAN_INPUT, 1},
+      {"layer_stick", "Layer step (flick)", XR_ACTION_TYPE_VECTOR2F_INPUT, 1},
   };
   for (const Spec& s : specs) {
     XrActionCreateInfo ai{XR_TYPE_ACTION_CREATE_INFO};
@@ -48,8 +62,8 @@ XrInput::XrInput(const XrProgram& program, const XrBindingTable& bindings, bool 
     std::strcpy(ai.localizedActionName, s.label);
     ai.actionType = s.type;
     XrPath hands[2] = {right_, left_};
-    ai.countSubactionPaths = s.bothHands ? 2 : 1;
-    ai.subactionPaths = hands;
+    ai.countSubactionPaths = s.hands == 2 ? 2 : 1;
+    ai.subactionPaths = s.hands == 1 ? hands + 1 : hands;
     XrAction a = XR_NULL_HANDLE;
     CHECK_XR(xrCreateAction(set_, &ai, &a));
     actions_.emplace_back(s.name, a);
@@ -160,6 +174,12 @@ XrInputState XrInput::sync(XrTime time, bool focused) {
   if (v.isActive) s.thumbstick = {v.currentState.x, v.currentState.y};
   s.nextTool = pressed("next_tool");
   s.previousTool = pressed("previous_tool");
+  get.subactionPath = left_;
+  s.layerStep = (pressed("layer_deeper") ? 1 : 0) - (pressed("layer_shallower") ? 1 : 0);
+  get.action = action("layer_stick");
+  XrActionStateVector2f stick{XR_TYPE_ACTION_STATE_VECTOR2F};
+  CHECK_XR(xrGetActionStateVector2f(program_.session(), &get, &stick));
+  s.layerStep += layerFlick_.update(stick.isActive ? stick.currentState.y : 0.0f);
   s.rightAim = locate(rightAim_, time);
   s.rightGrip = locate(rightGrip_, time);
   s.leftAim = locate(leftAim_, time);

@@ -27,6 +27,20 @@ struct XrInputState {
   float squeeze = 0.0f;  // 0..1
   glm::vec2 thumbstick{0.0f};
   bool nextTool = false, previousTool = false;  // pressed since the last sync
+  // Layer steps since the last sync (the left hand: +1 deeper, -1 shallower
+  // per press or thumbstick flick).
+  int layerStep = 0;
+};
+
+// A thumbstick axis as a detent: a flick past kFlickOn is one step of its
+// sign; the next needs the stick back inside kFlickOff first.
+class StickFlick {
+ public:
+  static constexpr float kFlickOn = 0.7f, kFlickOff = 0.3f;
+  int update(float value);
+
+ private:
+  bool armed_ = true;
 };
 
 class XrInput {
@@ -54,6 +68,7 @@ class XrInput {
   XrSpace rightAim_ = XR_NULL_HANDLE, rightGrip_ = XR_NULL_HANDLE;
   XrSpace leftAim_ = XR_NULL_HANDLE, leftGrip_ = XR_NULL_HANDLE;
   std::vector<std::string> profiles_;
+  StickFlick layerFlick_;
 };
 
 }  // namespace thinvol::app

@@ -132,6 +132,36 @@ void XrRoomLayers::appendLaser(XrEyeUpload& upload, const XrHandPose& rightAim,
   layers.push_back(laser_.layer(program_.localSpace(), p, {0.004, length}));
 }
 
+PanelOverlayPlace panelOverlayPlace(const glm::dmat4& T_local_flat, const glm::dvec3& flatLo,
+                                    const glm::dvec3& flatHi) {
+  const glm::dmat3 M(T_local_flat);
+  const double scale = glm::length(M[0]);  // m per mm
+  PanelOverlayPlace p;
+  if (!(scale > 0.0)) return p;
+  const glm::dvec3 mid = 0.5 * (flatLo + flatHi);
+  p.pose.position = glm::dvec3(T_local_flat * glm::dvec4(mid.x, mid.y, 0.0, 1.0));
+  p.pose.orientation = glm::normalize(glm::quat_cast(M / scale));
+  p.size = scale * glm::dvec2(flatHi.x - flatLo.x, flatHi.y - flatLo.y);
+  return p;
+}
+
+void XrRoomLayers::setPanelLabels(XrEyeUpload& upload, const ImageRGBA& image) {
+  panelLabelsShown_ = image.width > 0 && image.height > 0;
+  if (!panelLabelsShown_) return;
+  if (!panelLabels_)
+    panelLabels_ = std::make_unique<XrQuadLayer>(program_, image.width, image.height);
+  panelLabels_->setImage(upload, image);
+}
+
+void XrRoomLayers::appendPanelLabels(const glm::dmat4& T_local_flat, const glm::dvec3& flatLo,
+                                     const glm::dvec3& flatHi,
+                                     std::vector<XrCompositionLayerBaseHeader*>& layers) {
+  if (!panelLabelsShown_ || !panelLabels_) return;
+  const PanelOverlayPlace p = panelOverlayPlace(T_local_flat, flatLo, flatHi);
+  if (p.size.x > 0.0 && p.size.y > 0.0)
+    layers.push_back(panelLabels_->layer(program_.localSpace(), p.pose, p.size));
+}
+
 void XrRoomLayers::uploadFloor(XrEyeUpload& upload) {
   if (floorUploaded_) return;
   floor_.setImage(upload, floorGridImage(kFloorPixels, kFloorMetres));

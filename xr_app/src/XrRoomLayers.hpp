@@ -1,6 +1,7 @@
 // What stands in the room besides the panel, as OpenXR quad layers (each
 // with its own swapchain, composited by the runtime): a floor grid on the
-// STAGE floor (LOCAL 1.6 m down without STAGE) and the laser. The
+// STAGE floor (LOCAL 1.6 m down without STAGE), the panel's orientation
+// labels and scale bar (a transparent quad over M_flat's box) and the laser. The
 // world-in-miniature (the classical view of the volume on a pedestal beside
 // the panel) is drawn in the eye views themselves, depth-correct
 // (gpu::Frame::miniature, set by XrFrameLoop); miniaturePlacement says
@@ -66,12 +67,31 @@ MiniaturePlacement miniaturePlacement(const glm::dvec3& boxLo, const glm::dvec3&
                                       const glm::dmat4& T_local_flat, const glm::dvec3& flatLo,
                                       const glm::dvec3& flatHi, double floorY);
 
+// The quad over the panel: M_flat's box [flatLo, flatHi] (its plane z = 0)
+// placed by T_local_flat (a similarity), its x right and y up as M_flat's;
+// size in metres.
+struct PanelOverlayPlace {
+  EyePose pose;
+  glm::dvec2 size{0.0};
+};
+PanelOverlayPlace panelOverlayPlace(const glm::dmat4& T_local_flat, const glm::dvec3& flatLo,
+                                    const glm::dvec3& flatHi);
+
 class XrRoomLayers {
  public:
   explicit XrRoomLayers(const XrProgram& program);
   // Appends the floor grid.
   void append(std::vector<XrCompositionLayerBaseHeader*>& layers);
   void uploadFloor(XrEyeUpload& upload);
+  // The panel's labels (premultiplied, transparent around the text; an
+  // empty image hides them). The quad's swapchain is made at the first
+  // image's size; every later image must have that size.
+  void setPanelLabels(XrEyeUpload& upload, const ImageRGBA& image);
+  bool panelLabelsShown() const { return panelLabelsShown_; }
+  // Appends the labels' quad over the panel while an image is set.
+  void appendPanelLabels(const glm::dmat4& T_local_flat, const glm::dvec3& flatLo,
+                         const glm::dvec3& flatHi,
+                         std::vector<XrCompositionLayerBaseHeader*>& layers);
   // The laser ray of the right aim pose: a thin quad from the controller to
   // where the ray meets the panel's plane (2 m long when it misses), turned
   // about its axis to face the head.
@@ -81,7 +101,8 @@ class XrRoomLayers {
  private:
   const XrProgram& program_;
   XrQuadLayer floor_, laser_;
-  bool floorUploaded_ = false;
+  std::unique_ptr<XrQuadLayer> panelLabels_;
+  bool floorUploaded_ = false, panelLabelsShown_ = false;
 };
 
 }  // namespace thinvol::app

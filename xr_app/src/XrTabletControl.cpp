@@ -1,6 +1,7 @@
 #include "XrTabletControl.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -14,6 +15,14 @@ std::string toolName(const interaction::ToolSettings& t) {
 }
 
 }  // namespace
+
+Camera panelLabelCamera(const glm::dvec3& flatLo, const glm::dvec3& flatHi) {
+  const double w = std::max(flatHi.x - flatLo.x, 1e-9), h = std::max(flatHi.y - flatLo.y, 1e-9);
+  const int n = kPanelLabelPixels;
+  const int W = w >= h ? n : std::max(64, int(std::lround(n * w / h)));
+  const int H = w >= h ? std::max(64, int(std::lround(n * h / w))) : n;
+  return Camera::fit(flatLo, flatHi, W, H);
+}
 
 XrTabletControl::XrTabletControl(XrTabletTargets targets, std::pair<double, double> valueRange,
                                  double minSpacing)
@@ -53,9 +62,6 @@ Result<void> XrTabletControl::frame(XrTablet& tablet, double frameMs, double dt)
   s.sign = before.sign;
   s.strength = float(before.strength);
   s.brushSize = float(before.shape.angleDegrees);
-  s.canUndo = t_.interaction.undo().canUndo();
-  s.canRedo = t_.interaction.undo().canRedo();
-  s.undoCount = t_.interaction.undo().undoCount();
   s.frameMs = frameMs;
   s.gpuMs = t_.loop.lastGpuMs();
   s.renders = t_.renderer.rendersIssued();
@@ -65,7 +71,7 @@ Result<void> XrTabletControl::frame(XrTablet& tablet, double frameMs, double dt)
   const float widthBefore = s.panelWidth;
   const bool contextBefore = s.context;
 
-  updateOrientation();
+  updateLabels();
   const PanelActions a = tablet.draw(s, dt);
 
   interaction::ToolSettings tool = before;
@@ -107,11 +113,7 @@ Result<void> XrTabletControl::frame(XrTablet& tablet, double frameMs, double dt)
   applySelection(a, selectModeBefore);
   if (a.lengthsChanged) TV_TRY(applyLengths());
   if (a.offsetChanged) TV_TRY(applyOffsets([o = double(s.offset)](double) { return o; }));
-  if (a.layerStep != 0) {
-    const double d = a.layerStep * double(s.offsetStep);
-    s.offset += float(d);
-    TV_TRY(applyOffsets([d](double o) { return o + d; }));
-  }
+  if (a.layerStep != 0) TV_TRY(stepLayer(a.layerStep));
   if (a.undo || a.redo) TV_TRY(undo(a.redo));
   if (s.panelWidth != widthBefore) applyPanelWidth();
   if (a.save && t_.save) {
@@ -152,19 +154,62 @@ Result<void> XrTabletControl::applyOffsets(const std::function<double(double)>& 
   return t_.renderer.updateShellVertices(sh, 0, std::uint32_t(sh.front.size()));
 }
 
+Result<void> XrTabletControl::stepLayer(int steps) {
+  if (steps == 0) return {};
+  PanelState& s = state_;
+  const double d = steps * double(s.offsetStep);
+  s.offset += float(d);
+  TV_TRY(applyOffsets([d](double o) { return o + d; }));
+  if (t_.verbose)
+    std::fprintf(stderr, "xr: layer %+d voxel%s: offset %.4g mm\n", steps,
+                 std::abs(steps) == 1 ? "" : "s", s.offset);
+  return {};
+}
+
+void XrTabletControl::updateLabels() {
+  PanelState& s = state_;
+  s.canUndo = t_.interaction.undo().canUndo();
+  s.canRedo = t_.interaction.undo().canRedo();
+  s.undoCount = t_.interaction.undo().undoCount();
+  updateOrientation();
+}
+
 void XrTabletControl::updateOrientation() {
   PanelState& s = state_;
-  if (!s.annotate) return;
+  if (!s.annotate) {
+    if (labels_.valid || orientedAt_) {
+      labels_ = {};
+      pendingLabels_ = ImageRGBA{};
+      orientedAt_.reset();
+      if (t_.verbose) std::fprintf(stderr, "xr: panel labels off\n");
+    }
+    return;
+  }
   const std::pair<std::size_t, float> key{s.undoCount + (s.canRedo ? 1u << 30 : 0u), s.panelWidth};
   if (orientedAt_ && *orientedAt_ == key) return;
   orientedAt_ = key;
   std::lock_guard<std::mutex> lock(t_.shellMutex);
   if (!annotator_) annotator_ = std::make_unique<ThinViewAnnotator>(t_.shell);
   // The panel shows M_flat with its x to the right and y up, life-size
-  // times the panel's width over M_flat's.
-  const int w = 512;
-  const ViewAnnotation a =
-      annotator_->at(Camera::fit(t_.flatLo, t_.flatHi, w, Camera::fitHeight(t_.flatLo, t_.flatHi, w)));
+  // times the panel's width over M_flat's; the labels' image covers
+  // M_flat's box and does not depend on the width.
+  const Camera cam = panelLabelCamera(t_.flatLo, t_.flatHi);
+  const ViewAnnotation a = annotator_->at(cam);
+  const bool same = a.valid == labels_.valid && a.right == labels_.right &&
+                    a.left == labels_.left && a.up == labels_.up && a.down == labels_.down &&
+                    a.barMm == labels_.barMm && a.barPixels == labels_.barPixels;
+  if (!same) {
+    labels_ = a;
+    ImageRGBA image;
+    if (a.valid) {
+      image = ImageRGBA(cam.width, cam.height);
+      drawAnnotation(image, a);
+    }
+    pendingLabels_ = std::move(image);
+    if (t_.verbose && a.valid)
+      std::fprintf(stderr, "xr: panel labels right %s, left %s, up %s, down %s, bar %g mm\n",
+                   a.right.c_str(), a.left.c_str(), a.up.c_str(), a.down.c_str(), a.barMm);
+  }
   if (!a.valid) {
     s.orientation.clear();
     return;

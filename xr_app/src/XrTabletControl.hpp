@@ -16,6 +16,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <utility>
 
 #include "Panel.hpp"
 #include "XrFrameLoop.hpp"
@@ -46,6 +47,13 @@ struct XrTabletTargets {
   std::function<void(std::optional<Box>)> setCrop;
 };
 
+// The panel's orientation labels and scale bar (drawAnnotation) over M_flat's
+// box [flatLo, flatHi] as a transparent image of kPanelLabelPixels along its
+// longer side (at least 64 along the other), and the camera that maps it
+// onto the box.
+constexpr int kPanelLabelPixels = 1024;
+Camera panelLabelCamera(const glm::dvec3& flatLo, const glm::dvec3& flatHi);
+
 class XrTabletControl {
  public:
   // valueRange: the volume's (the sliders' range); minSpacing in mm.
@@ -56,6 +64,18 @@ class XrTabletControl {
   // Draws the panel into the tablet and carries out what changed.
   Result<void> frame(XrTablet& tablet, double frameMs, double dt);
   const PanelState& state() const { return state_; }
+  // Layer stepping (the tablet's layer -/+ and the left controller): every
+  // vertex's slab offset moves by steps x the smallest voxel spacing, one
+  // undo step.
+  Result<void> stepLayer(int steps);
+  // Renews the panel's labels and orientation line after edits (each frame,
+  // also while the tablet is not shown; cheap when nothing changed).
+  void updateLabels();
+  // The labels drawn over the panel, once after each change: the image
+  // (empty when they are off or the panel's centre misses M_flat).
+  std::optional<ImageRGBA> takePanelLabels() { return std::exchange(pendingLabels_, std::nullopt); }
+  // What they say (valid = false while they are off).
+  const ViewAnnotation& panelLabels() const { return labels_; }
 
  private:
   Result<void> applyLengths();
@@ -65,9 +85,11 @@ class XrTabletControl {
   void applyPanelWidth();
   void applySelection(const PanelActions& a, bool selectModeBefore);
 
-  // The panel's orientation line (PanelState::orientation), renewed when
-  // the strokes or the panel's width change.
+  // The panel's orientation line (PanelState::orientation) and labels,
+  // renewed when the strokes or the panel's width change.
   void updateOrientation();
+  ViewAnnotation labels_;
+  std::optional<ImageRGBA> pendingLabels_;
   std::unique_ptr<ThinViewAnnotator> annotator_;
   std::optional<std::pair<std::size_t, float>> orientedAt_;  // undo count, panel width
 

@@ -52,7 +52,7 @@ class ThinViewAnnotator {
 };
 
 // The four labels at the middle of the picture's edges and the scale bar
-// with its length at the bottom left; text scale 1 below 400 pixels of
+// at the bottom left with its length to its right; text scale 1 below 400 pixels of
 // width, else 2.
 void drawAnnotation(ImageRGBA& image, const ViewAnnotation& a);
 
