@@ -42,13 +42,14 @@ pkg_check_modules(TIFF REQUIRED IMPORTED_TARGET libtiff-4)
 find_package(Vulkan REQUIRED)
 
 if(THINVOL_FUZZ)
-  # libFuzzer's coverage, ASan and UBSan in scene and the targets; nothing
-  # else of the tree is built (scripts/fuzz.sh configures build/fuzz).
+  # libFuzzer's coverage, ASan and UBSan in scene, interaction and the
+  # targets; nothing else of the tree is built (scripts/fuzz.sh configures build/fuzz).
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined
                       "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/ItkClangCompat.hpp")
   add_link_options(-fsanitize=address,undefined)
   add_subdirectory(scene)
+  add_subdirectory(interaction)
   add_subdirectory(tests/fuzz)
   return()
 endif()

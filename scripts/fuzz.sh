@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets of tests/fuzz with Debian's clang (ASan + UBSan,
-# in build/fuzz, configured with THINVOL_FUZZ=ON: scene and the targets only)
+# in build/fuzz, configured with THINVOL_FUZZ=ON: scene, interaction and the
+# targets only)
 # and runs one of them for SECONDS on its seed corpus.
 #
 #   scripts/fuzz.sh TARGET SECONDS [libFuzzer flags...]
 #   scripts/fuzz.sh list
 #
 # TARGET: fuzz_zarr_metadata, fuzz_zarr_chunk, fuzz_zarr_store,
-# fuzz_mapped_raw, fuzz_tiff_stack. The seeds in tests/fuzz/corpus/TARGET
+# fuzz_mapped_raw, fuzz_tiff_stack, fuzz_volume_file, fuzz_mesh_file,
+# fuzz_session, fuzz_toml. The seeds in tests/fuzz/corpus/TARGET
 # are read, never written: the inputs the run adds go to
 # build/fuzz/corpus/TARGET (kept between runs), crashes, hangs (10 s) and
 # inputs over 2 GiB of memory to build/fuzz/artifacts/ (reproduce one with
@@ -17,6 +19,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=$root/build/fuzz
 targets="fuzz_zarr_metadata fuzz_zarr_chunk fuzz_zarr_store fuzz_mapped_raw fuzz_tiff_stack"
+targets="$targets fuzz_volume_file fuzz_mesh_file fuzz_session fuzz_toml"
 
 if [ "${1:-}" = list ]; then
   echo "$targets" | tr ' ' '\n'
@@ -40,6 +43,10 @@ case $target in
   fuzz_zarr_store) dict=zarr_store.dict ;;
   fuzz_mapped_raw) dict=mapped_raw.dict ;;
   fuzz_tiff_stack) dict=tiff.dict ;;
+  fuzz_volume_file) dict=volume_file.dict ;;
+  fuzz_mesh_file) dict=mesh_file.dict ;;
+  fuzz_session) dict=session.dict ;;
+  fuzz_toml) dict=toml.dict ;;
 esac
 
 if [ ! -f "$build/build.ninja" ]; then

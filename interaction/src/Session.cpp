@@ -109,8 +109,8 @@ std::string rayLengthsCsv(const std::vector<double>& front, const std::vector<do
 }
 
 // Strict: the exact header, then rows "v,front,back\n" (or
-// "v,front,back,offset\n") with v = 0, 1, ... in order, finite non-negative
-// lengths, finite offsets, and a final newline.
+// "v,front,back,offset\n") with v = 0, 1, ... in order, lengths in
+// 0 .. 1e6 mm, offsets within 1e6 mm, and a final newline.
 Result<void> parseRayLengths(const std::string& s, const std::string& where, std::size_t n,
                              std::vector<double>& front, std::vector<double>& back,
                              std::vector<double>& offset) {
@@ -145,9 +145,10 @@ Result<void> parseRayLengths(const std::string& s, const std::string& where, std
       auto d = std::from_chars(p, end, out);
       char want = k + 1 < columns ? ',' : '\n';
       if (d.ec != std::errc() || d.ptr == end || *d.ptr != want) return badInput(where, line + row);
-      if (k == 2 && !std::isfinite(out)) return badInput(where, line + "offset must be finite");
-      if (k < 2 && (!std::isfinite(out) || out < 0.0))
-        return badInput(where, line + (k == 0 ? "front" : "back") + " must be finite and >= 0");
+      if (k == 2 && !(std::abs(out) <= detail::kMaxRayLength))
+        return badInput(where, line + "offset must be finite and within 1e6 mm");
+      if (k < 2 && !(out >= 0.0 && out <= detail::kMaxRayLength))
+        return badInput(where, line + (k == 0 ? "front" : "back") + " must lie in 0 .. 1e6 mm");
       p = d.ptr + 1;
     }
   }
@@ -285,9 +286,22 @@ Result<void> saveSession(const fs::path& dir, const SessionSettings& settings,
                          const std::vector<double>& offset) {
   CHECK(front.size() == curved.size() && back.size() == curved.size());
   CHECK(offset.empty() || offset.size() == curved.size());
-  for (std::size_t v = 0; v < front.size(); ++v)
-    CHECK_MSG(std::isfinite(front[v]) && std::isfinite(back[v]) && front[v] >= 0 && back[v] >= 0,
-              "ray length of vertex " + std::to_string(v) + " is negative or not finite");
+  // An edit that left a value no session can hold is refused before
+  // anything is written: the folder stays as it was and loads.
+  const auto refuse = [&](std::size_t v, const char* what) {
+    return badInput(dir.string(), "vertex " + std::to_string(v) + ": " + what +
+                                      "; the session was not written");
+  };
+  for (std::size_t v = 0; v < front.size(); ++v) {
+    if (!(front[v] >= 0.0 && back[v] >= 0.0 && front[v] <= detail::kMaxRayLength &&
+          back[v] <= detail::kMaxRayLength))
+      return refuse(v, "a ray length is negative, not finite or beyond 1e6 mm");
+    if (!offset.empty() && !(std::abs(offset[v]) <= detail::kMaxRayLength))
+      return refuse(v, "the slab offset is not finite or beyond 1e6 mm");
+    for (int i = 0; i < 3; ++i)
+      if (!(std::abs(curved[v][i]) <= detail::kMaxCoordinate))
+        return refuse(v, "M_curv's position is not finite or beyond 1e9 mm");
+  }
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) return ioError(dir.string(), "cannot create the session folder: " + ec.message());

@@ -140,9 +140,11 @@ Camera cameraFrom(const json& o) {
   c.eye = needVec3(o, p, "eye");
   c.target = needVec3(o, p, "target");
   c.up = needVec3(o, p, "up");
-  c.fovYDegrees = needNumber(o, p, "fov_y_deg");
-  c.orthoWidth = needNumber(o, p, "ortho_width");
-  c.orthoHeight = needNumber(o, p, "ortho_height");
+  c.fovYDegrees = needNumberIn(o, p, "fov_y_deg", 1e-3, 179.9);
+  c.orthoWidth = needNumberIn(o, p, "ortho_width", 1e-9, kMaxCoordinate);
+  c.orthoHeight = needNumberIn(o, p, "ortho_height", 1e-9, kMaxCoordinate);
+  if (glm::length(c.target - c.eye) == 0.0)
+    throw SchemaError{"view.camera: eye and target must differ"};
   return c;
 }
 
@@ -171,16 +173,18 @@ RenderParams renderFrom(const json& o) {
   auto mode = parseRenderMode(needString(o, p, "mode"));
   if (!mode) throw SchemaError{"render.mode: unknown render mode"};
   r.mode = *mode;
-  r.tfMin = needNumber(o, p, "tf_min");
-  r.tfMax = needNumber(o, p, "tf_max");
-  r.iso = needNumber(o, p, "iso");
+  // Data values: within float's range (volumes hold at most float32).
+  r.tfMin = needNumberIn(o, p, "tf_min", -3e38, 3e38);
+  r.tfMax = needNumberIn(o, p, "tf_max", -3e38, 3e38);
+  r.iso = needNumberIn(o, p, "iso", -3e38, 3e38);
   r.stepVoxels = needNumber(o, p, "step_voxels");
   // As --step takes it: a step far below a voxel would make the march's
   // sample count overflow.
   if (!(r.stepVoxels >= 1e-3 && r.stepVoxels <= 64.0))
     throw SchemaError{"render.step_voxels: must be within 0.001 .. 64 (as --step)"};
-  r.opacityScale = needNumber(o, p, "opacity_scale");
-  r.earlyTerminationAlpha = needNumber(o, p, "early_termination_alpha");
+  // As config/render.toml takes them.
+  r.opacityScale = needNumberIn(o, p, "opacity_scale", 0.0, 1e3);
+  r.earlyTerminationAlpha = needNumberIn(o, p, "early_termination_alpha", 0.5, 2.0);
   std::int64_t refine = needInt(o, p, "iso_refinement");
   if (refine < 0 || refine > 64) throw SchemaError{"render.iso_refinement: must lie in 0..64"};
   r.isoRefinement = int(refine);
@@ -191,8 +195,12 @@ RenderParams renderFrom(const json& o) {
   r.emptySpaceSkipping = optionalBool(o, p, "empty_space_skipping", defaults.emptySpaceSkipping);
   r.wireframe = optionalBool(o, p, "wireframe", defaults.wireframe);
   need(o, p, "crop");
-  if (const json* c = optionalObject(o, p, "crop"))
+  if (const json* c = optionalObject(o, p, "crop")) {
     r.crop = Box{needVec3(*c, "render.crop", "lo"), needVec3(*c, "render.crop", "hi")};
+    if (!(r.crop->lo.x < r.crop->hi.x && r.crop->lo.y < r.crop->hi.y &&
+          r.crop->lo.z < r.crop->hi.z))
+      throw SchemaError{"render.crop: lo must lie below hi on every axis"};
+  }
   return r;
 }
 
@@ -214,14 +222,13 @@ ToolSettings toolFrom(const json& o) {
   std::int64_t sign = needInt(o, p, "sign");
   if (sign != 1 && sign != -1) throw SchemaError{"tool.sign: expected 1 or -1"};
   t.sign = int(sign);
-  t.strength = needNumber(o, p, "strength");
-  if (t.strength < 0.0) throw SchemaError{"tool.strength: must be >= 0"};
+  t.strength = needNumberIn(o, p, "strength", 0.0, kMaxStrength);
   std::string brush = needString(o, p, "brush");
   if (brush != "cone" && brush != "cylinder")
     throw SchemaError{"tool.brush: expected \"cone\" or \"cylinder\""};
   t.shape.kind = brush == "cylinder" ? BrushShape::Kind::Cylinder : BrushShape::Kind::Cone;
-  t.shape.angleDegrees = needNumber(o, p, "angle_deg");
-  t.shape.radius = needNumber(o, p, "radius");
+  t.shape.angleDegrees = needNumberIn(o, p, "angle_deg", 1e-3, 89.9);
+  t.shape.radius = needNumberIn(o, p, "radius", 1e-6, kMaxBrushRadius);
   return t;
 }
 
@@ -287,7 +294,21 @@ glm::dvec3 needVec3(const json& o, const std::string& path, const char* key) {
   const json& v = need(o, path, key);
   std::string name = join(path, key);
   if (!v.is_array() || v.size() != 3) throw SchemaError{name + ": expected [x, y, z]"};
-  return glm::dvec3(asNumber(v[0], name), asNumber(v[1], name), asNumber(v[2], name));
+  const glm::dvec3 p(asNumber(v[0], name), asNumber(v[1], name), asNumber(v[2], name));
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(p[i]) > kMaxCoordinate) throw SchemaError{name + ": beyond 1e9 mm"};
+  return p;
+}
+
+double needNumberIn(const json& o, const std::string& path, const char* key, double lo,
+                    double hi) {
+  const double d = needNumber(o, path, key);
+  if (!(d >= lo && d <= hi)) {
+    char range[96];
+    std::snprintf(range, sizeof range, ": must lie in %g .. %g", lo, hi);
+    throw SchemaError{join(path, key) + range};
+  }
+  return d;
 }
 
 std::string hashToHex(std::uint64_t h) {
@@ -328,8 +349,8 @@ SessionIndex sessionFromJson(const json& j) {
   SessionSettings& s = index.settings;
   s.inputs = inputsFrom(needObject(j, "", "inputs"));
   const json& view = needObject(j, "", "view");
-  s.front = needNumber(view, "view", "front");
-  s.back = needNumber(view, "view", "back");
+  s.front = needNumberIn(view, "view", "front", 0.0, kMaxRayLength);
+  s.back = needNumberIn(view, "view", "back", 0.0, kMaxRayLength);
   if (s.front < 0.0 || s.back < 0.0) throw SchemaError{"view.front/back: must be >= 0"};
   s.context = needBool(view, "view", "context");
   // Added in the same version 1 (absent in older files: no overlay).

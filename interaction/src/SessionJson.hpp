@@ -28,10 +28,21 @@ const json& need(const json& o, const std::string& path, const char* key);
 std::string join(const std::string& path, const char* key);
 const json& needObject(const json& o, const std::string& path, const char* key);
 double needNumber(const json& o, const std::string& path, const char* key);
+// The same within [lo, hi] ("<path>: must lie in lo .. hi").
+double needNumberIn(const json& o, const std::string& path, const char* key, double lo,
+                    double hi);
 std::int64_t needInt(const json& o, const std::string& path, const char* key);
 std::uint64_t needUint(const json& o, const std::string& path, const char* key);
 bool needBool(const json& o, const std::string& path, const char* key);
 std::string needString(const json& o, const std::string& path, const char* key);
+// Each coordinate finite and at most kMaxCoordinate (mm) in magnitude.
+constexpr double kMaxCoordinate = 1e9;
+// The bounds of what sessions and strokes files may hold: brush strength
+// (mm/s), brush radius (mm), front/back lengths (mm), a stroke's duration
+// (s). Far beyond any use; they keep every edit's result finite and within
+// float's range (curved.ply stores floats).
+constexpr double kMaxStrength = 1e4, kMaxBrushRadius = 1e6, kMaxRayLength = 1e6;
+constexpr double kMaxStrokeSeconds = 3600.0;
 glm::dvec3 needVec3(const json& o, const std::string& path, const char* key);
 // A finite number (j is the value itself, path its name).
 double asNumber(const json& j, const std::string& path);

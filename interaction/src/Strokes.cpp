@@ -36,6 +36,8 @@ Stroke strokeFrom(const json& o) {
   s.settings.sign = sign.get<int>();
   s.settings.strength = detail::needNumber(o, "", "strength");
   if (s.settings.strength < 0.0) throw SchemaError{"strength: must be >= 0 (use sign for -)"};
+  if (s.settings.strength > detail::kMaxStrength)
+    throw SchemaError{"strength: must be at most 10000 mm/s"};
   const bool cone = o.contains("angle_deg"), cylinder = o.contains("radius");
   if (cone == cylinder)
     throw SchemaError{"give exactly one of \"angle_deg\" (cone) or \"radius\" (cylinder)"};
@@ -47,13 +49,15 @@ Stroke strokeFrom(const json& o) {
   } else {
     s.settings.shape.kind = BrushShape::Kind::Cylinder;
     s.settings.shape.radius = detail::needNumber(o, "", "radius");
-    if (!(s.settings.shape.radius > 0.0)) throw SchemaError{"radius: must be > 0"};
+    if (!(s.settings.shape.radius > 0.0 && s.settings.shape.radius <= detail::kMaxBrushRadius))
+      throw SchemaError{"radius: must lie in (0, 1e6] mm"};
   }
   s.ray.origin = detail::needVec3(o, "", "origin");
   s.ray.direction = detail::needVec3(o, "", "direction");
   if (!(glm::length(s.ray.direction) > 0.0)) throw SchemaError{"direction: must not be zero"};
   s.durationS = detail::needNumber(o, "", "duration_s");
-  if (s.durationS < 0.0) throw SchemaError{"duration_s: must be >= 0"};
+  if (!(s.durationS >= 0.0 && s.durationS <= detail::kMaxStrokeSeconds))
+    throw SchemaError{"duration_s: must lie in 0 .. 3600"};
   return s;
 }
 

@@ -20,6 +20,8 @@
 #include <optional>
 #include <streambuf>
 
+#include "LibraryOutput.hpp"
+#include "MeshHeaders.hpp"
 #include "scene/AtomicFile.hpp"
 #include "scene/Mesh.hpp"
 
@@ -270,30 +272,6 @@ class ArrayExporter final : public OMIO::BaseExporter {
   OM::BaseKernel kernel_;
 };
 
-// A stream buffer that drops everything written to it.
-class NullBuffer final : public std::streambuf {
- protected:
-  int overflow(int c) override { return traits_type::not_eof(c); }
-  std::streamsize xsputn(const char*, std::streamsize n) override { return n; }
-};
-
-// Some of OpenMesh's readers write to std::cerr directly, past omerr() (the
-// PLY reader: "Unsupported entry type"). While one runs, under lockOpenMesh,
-// std::cerr goes nowhere, so the user sees our one message. Other threads
-// writing to std::cerr during a mesh read are muted too (and swapping the
-// buffer is not synchronised with them).
-class MuteStdErr {
- public:
-  MuteStdErr() : old_(std::cerr.rdbuf(&null_)) {}
-  ~MuteStdErr() { std::cerr.rdbuf(old_); }
-  MuteStdErr(const MuteStdErr&) = delete;
-  MuteStdErr& operator=(const MuteStdErr&) = delete;
-
- private:
-  NullBuffer null_;
-  std::streambuf* old_;
-};
-
 Result<void> checkReadableFile(const std::filesystem::path& path) {
   const std::string where = path.string();
   std::error_code ec;
@@ -362,13 +340,17 @@ Result<RawMesh> readMesh(const std::filesystem::path& path, bool wantUV) {
   if (ec) return ioError(where, "cannot read the file: " + ec.message());
   if (size == 0) return badInput(where, "the file is empty: no vertices");
 
+  if (*format == MeshFormat::Ply) TV_TRY(detail::guardPlyHeader(path, size));
+
   RecordingImporter om(size);
   OMIO::Options options;
   if (wantUV && (*format == MeshFormat::Obj || *format == MeshFormat::Ply))
     options += OMIO::Options::VertexTexCoord;
   {
     auto lock = lockOpenMesh();
-    MuteStdErr mute;
+    // Some of its readers write to std::cerr past omerr() (the PLY
+    // reader: "Unsupported entry type"): the user sees our one line.
+    detail::LibraryOutput mute;
     bool ok = false;
     try {
       if (*format == MeshFormat::Ply) {
@@ -393,6 +375,16 @@ Result<RawMesh> readMesh(const std::filesystem::path& path, bool wantUV) {
 
   RawMesh m;
   m.positions = std::move(om.positions);
+  if (*format == MeshFormat::Obj) {
+    // OpenMesh skips a vertex line it cannot read; every later index shifts.
+    const detail::ObjVertexLines v = detail::scanObjVertexLines(path);
+    if (v.firstBadLine)
+      return badInput(where, "line " + std::to_string(*v.firstBadLine) +
+                                 ": a vertex that is not three finite numbers");
+    if (v.count != m.positions.size())
+      return badInput(where, notReadable + ": " + std::to_string(v.count) + " vertex lines, " +
+                                 std::to_string(m.positions.size()) + " vertices read");
+  }
   if (m.positions.empty()) return badInput(where, notReadable + ": no vertices found");
   for (std::size_t i = 0; i < m.positions.size(); ++i) {
     const glm::dvec3& p = m.positions[i];

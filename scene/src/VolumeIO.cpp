@@ -29,6 +29,7 @@
 #include <itkNrrdImageIO.h>
 #include <itkTIFFImageIO.h>
 
+#include "LibraryOutput.hpp"
 #include "SourceFactories.hpp"
 #include "VolumeIOInternal.hpp"
 #include "scene/VolumeIO.hpp"
@@ -110,80 +111,6 @@ Format formatOfIO(itk::ImageIOBase* io) {
   return Format::Unknown;
 }
 
-bool isGzip(const std::filesystem::path& path) {
-  std::string head = readPrefix(path, 2);
-  return head.size() == 2 && static_cast<unsigned char>(head[0]) == 0x1f &&
-         static_cast<unsigned char>(head[1]) == 0x8b;
-}
-
-std::string trim(std::string_view s) {
-  std::size_t a = s.find_first_not_of(" \t\r");
-  if (a == std::string_view::npos) return {};
-  std::size_t b = s.find_last_not_of(" \t\r");
-  return std::string(s.substr(a, b - a + 1));
-}
-
-std::string lower(std::string s) {
-  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-// A line of a text header, split at its first separator.
-struct HeaderLine {
-  std::string key;  // lower case
-  std::string value;
-  std::size_t end = 0;  // offset just past the line's newline
-};
-
-// Splits text into "key<sep>value" lines up to the first empty line (NRRD's
-// end of header) or the end of text. This is a size check on top of ITK's
-// parser, not a parser: it only looks at the fields that say where the voxel
-// data is and how it is encoded.
-// MetaImage has no blank line: its header ends with the stopKey line
-// (ElementDataFile), after which binary data could look like anything.
-std::vector<HeaderLine> headerLines(const std::string& text, char sep, std::size_t* headerEnd,
-                                    std::string_view stopKey = {}) {
-  std::vector<HeaderLine> lines;
-  *headerEnd = std::string::npos;
-  std::size_t pos = 0;
-  while (pos < text.size()) {
-    std::size_t nl = text.find('\n', pos);
-    std::size_t next = nl == std::string::npos ? text.size() : nl + 1;
-    std::string line = trim(
-        std::string_view(text).substr(pos, (nl == std::string::npos ? text.size() : nl) - pos));
-    if (line.empty() && nl != std::string::npos) {
-      *headerEnd = next;
-      break;
-    }
-    std::size_t at = line.find(sep);
-    // NRRD key/value pairs ("key:=value") and comments say nothing about data.
-    if (at != std::string::npos && line[0] != '#' && line.find(":=") == std::string::npos) {
-      lines.push_back({lower(trim(line.substr(0, at))), trim(line.substr(at + 1)), next});
-      if (!stopKey.empty() && lines.back().key == stopKey) {
-        *headerEnd = next;
-        break;
-      }
-    }
-    pos = next;
-  }
-  return lines;
-}
-
-const HeaderLine* findField(const std::vector<HeaderLine>& lines,
-                            std::initializer_list<std::string_view> keys) {
-  for (const HeaderLine& l : lines)
-    for (auto k : keys)
-      if (l.key == k) return &l;
-  return nullptr;
-}
-
-constexpr std::size_t kHeaderScanLimit = 1u << 20;
-
-std::filesystem::path besideHeader(const std::filesystem::path& header, const std::string& name) {
-  std::filesystem::path p(name);
-  return p.is_absolute() ? p : header.parent_path() / p;
-}
-
 // Checks that the gzip stream starting at fileOffset of dataPath inflates to
 // at least skip + declared bytes, without storing them. NrrdIO reports a
 // short or damaged stream itself but leaks on that path, so for NRRD the
@@ -237,6 +164,7 @@ Result<void> checkGzipLength(const std::filesystem::path& dataPath, std::uint64_
                              " bytes of voxel data, " + (damaged ? "the damaged " : "the ") +
                              "gzip stream holds " + std::to_string(held));
 }
+
 
 // NRRD: the data is attached after the blank line or in the file "data file"
 // names; "encoding" says whether it is compressed.
@@ -371,31 +299,15 @@ Result<void> checkNiftiData(const std::filesystem::path& path, const std::string
   std::string name = lowerFileName(path);
   std::filesystem::path dataPath = path;
   bool singleFile = endsWith(name, ".nii") || endsWith(name, ".nii.gz");
-  std::filesystem::path headerPath = path;
   if (endsWith(name, ".hdr")) {
     std::filesystem::path img = path;
     img.replace_extension(".img");
     std::error_code ec;
     if (!std::filesystem::exists(img, ec)) img += ".gz";
     dataPath = img;
-  } else if (endsWith(name, ".img") || endsWith(name, ".img.gz")) {
-    headerPath =
-        path.parent_path() / (path.filename().string().substr(0, name.rfind(".img")) + ".hdr");
   }
   bool compressed = isGzip(dataPath);
-  std::string header;
-  if (singleFile && compressed) {
-    // The header of a .nii.gz is inside the stream.
-    if (gzFile gz = gzopen(path.c_str(), "rb")) {
-      header.resize(348);
-      int n = gzread(gz, header.data(), 348);
-      header.resize(n > 0 ? std::size_t(n) : 0);
-      gzclose(gz);
-    }
-  } else {
-    header = readPrefix(headerPath, 348);
-  }
-  NiftiLayout layout = niftiLayout(header);
+  NiftiLayout layout = niftiLayout(niftiHeaderBytes(path));
   std::uint64_t perVoxel = layout.bytesPerVoxel ? layout.bytesPerVoxel : info.componentBytes;
   auto declared = checkedProduct(where, info.voxels, perVoxel, 1, 1);
   if (!declared.ok()) return declared.error();
@@ -481,18 +393,27 @@ Result<Volume> loadFile(const std::filesystem::path& path, const VolumeLoadOptio
     format = formatOfIO(io);
   }
   const std::string kind = formatName(format);
+  // Our checks first: the headers ITK's readers abort or hang on.
+  if (format == Format::Nifti) TV_TRY(guardNiftiHeader(where, niftiHeaderBytes(path)));
+  if (format == Format::Meta) TV_TRY(guardMetaHeader(path, where));
   if (!io->CanReadFile(where.c_str()))
     return badInput(where, std::string("not a readable ") + kind + " file (header not recognized)");
   io->SetFileName(where);
   clearTiffErrors();
-  try {
-    io->ReadImageInformation();
-  } catch (const itk::ExceptionObject& e) {
-    // MetaImageIO reports a parse failure with whatever errno happens to
-    // hold ("numerical result out of range"), which misleads more than it says.
-    std::string reason = format == Format::Meta ? std::string("the header cannot be parsed")
-                                                : condenseItkMessage(e.GetDescription());
-    return badInput(where, std::string("not a readable ") + kind + " file: " + reason);
+  {
+    detail::LibraryOutput said;  // MetaIO's and niftilib's complaints
+    try {
+      io->ReadImageInformation();
+    } catch (const itk::ExceptionObject& e) {
+      // MetaImageIO reports a parse failure with whatever errno happens to
+      // hold ("numerical result out of range"), which misleads more than it
+      // says; what MetaIO printed names the field.
+      std::string reason = format == Format::Meta ? std::string("the header cannot be parsed")
+                                                  : condenseItkMessage(e.GetDescription());
+      if (const std::string line = said.firstLine(); !line.empty() && format == Format::Meta)
+        reason += " (" + line + ")";
+      return badInput(where, std::string("not a readable ") + kind + " file: " + reason);
+    }
   }
   if (std::string e = takeTiffErrors(); !e.empty())
     return badInput(where, "not a readable TIFF file (damaged or truncated): " + e);
@@ -526,11 +447,18 @@ Result<Volume> loadFile(const std::filesystem::path& path, const VolumeLoadOptio
   volume.setSpacing(info.spacing);
   volume.setOrigin(info.origin);
   volume.setDirection(info.direction);
-  try {
-    readInto(*io, info, volume.bytes().data());
-  } catch (const itk::ExceptionObject& e) {
-    return badInput(where, std::string("cannot read the ") + kind +
-                               " voxel data: " + condenseItkMessage(e.GetDescription()));
+  {
+    detail::LibraryOutput said;
+    try {
+      readInto(*io, info, volume.bytes().data());
+    } catch (const itk::ExceptionObject& e) {
+      return badInput(where, std::string("cannot read the ") + kind +
+                                 " voxel data: " + condenseItkMessage(e.GetDescription()));
+    }
+    // MetaIO says it could not read a data file and leaves the voxels
+    // unread, without an exception.
+    if (const std::string line = said.firstLine(); !line.empty() && format == Format::Meta)
+      return badInput(where, "cannot read the MetaImage voxel data: " + line);
   }
   if (std::string e = takeTiffErrors(); !e.empty())
     return badInput(where, "cannot read the TIFF voxel data (damaged or truncated): " + e);

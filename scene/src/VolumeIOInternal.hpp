@@ -6,7 +6,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <initializer_list>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -100,6 +103,44 @@ bool naturalLess(const std::string& a, const std::string& b);
 // the physical space of that slab; dict (optional) goes to the IO (DICOM tags).
 void writeSlab(const Volume& volume, int zBegin, int zCount, itk::ImageIOBase* io,
                const std::string& file, bool compress, const itk::MetaDataDictionary* dict);
+
+// Header text (VolumeIOHeaders.cpp). A line of a text header, split at its
+// first separator.
+struct HeaderLine {
+  std::string key;  // lower case
+  std::string value;
+  std::size_t end = 0;  // offset just past the line's newline
+};
+// Splits text into "key<sep>value" lines up to the first empty line (NRRD's
+// end of header) or the end of text; MetaImage's header ends with the
+// stopKey line (ElementDataFile). headerEnd: just past it (npos: no end).
+std::vector<HeaderLine> headerLines(const std::string& text, char sep, std::size_t* headerEnd,
+                                    std::string_view stopKey = {});
+const HeaderLine* findField(const std::vector<HeaderLine>& lines,
+                            std::initializer_list<std::string_view> keys);
+constexpr std::size_t kHeaderScanLimit = 1u << 20;
+std::string trim(std::string_view s);
+std::string lower(std::string s);
+bool isGzip(const std::filesystem::path& path);
+// A data file a header names: relative to the header's folder.
+std::filesystem::path besideHeader(const std::filesystem::path& header, const std::string& name);
+
+// The first 540 bytes of a NIfTI header (fewer when shorter): the .nii or
+// .hdr itself, gzip-compressed or not, or the .hdr beside an .img.
+std::string niftiHeaderBytes(const std::filesystem::path& path);
+// Before ITK reads a NIfTI-1 or NIfTI-2 header: byte order, dim (1 to 7
+// axes, each 1..2^31-1), pixdim, vox_offset, and a qform / sform (when its
+// code says it is used) finite, the sform invertible. ITK's reader calls
+// abort() in VNL on a non-finite matrix.
+Result<void> guardNiftiHeader(const std::string& where, const std::string& header);
+// Before ITK reads a MetaImage header: it ends with ElementDataFile within
+// 1 MiB, NDims is 1..16 (MetaIO loops over a huge one), DimSize has NDims
+// sizes, ElementType is a scalar MET_ type and present (MetaIO overflows a
+// buffer without it), ElementNumberOfChannels is bounded, and the data
+// files it names exist: one file, a LIST (at most one name per voxel) or a
+// NAME%d FIRST LAST STEP pattern with exactly one integer conversion
+// (MetaIO formats it with sprintf) naming at most the last axis' slices.
+Result<void> guardMetaHeader(const std::filesystem::path& path, const std::string& where);
 
 // A folder: a DICOM series if GDCM finds one, else a stack of 2-D TIFFs.
 Result<Volume> loadFolder(const std::filesystem::path& folder, const VolumeLoadOptions& options);

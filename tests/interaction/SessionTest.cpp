@@ -169,7 +169,7 @@ TEST_F(SessionTest, OffsetsRoundTripInTheirOwnColumn) {
   for (std::size_t v = 0; v < shell.vertexCount(); ++v)
     csv += std::to_string(v) + ",1,1," + (v == 3 ? "nan" : "-0.5") + "\n";
   replaceCsv(csv);
-  expectRejected(loadSession(session()), "ray_lengths.csv", "line 5: offset must be finite");
+  expectRejected(loadSession(session()), "ray_lengths.csv", "line 5: offset must be finite and within 1e6 mm");
 }
 
 TEST_F(SessionTest, OlderFilesWithoutTheRenderOptionsLoadWithDefaults) {
@@ -333,9 +333,11 @@ TEST_F(SessionTest, RayLengthsParserIsStrict) {
   reject(good.substr(0, good.size() - 1), "line");  // no final newline
   std::string negative = good;
   negative.replace(negative.find("\n1,") + 3, 0, "-");
-  reject(negative, "front must be finite and >= 0");
+  reject(negative, "front must lie in 0 .. 1e6 mm");
   std::string nan = "vertex,front,back\n0,nan,1\n" + body.substr(body.find('\n') + 1);
-  reject(nan, "line 2: front must be finite");
+  reject(nan, "line 2: front must lie in 0 .. 1e6 mm");
+  std::string huge = "vertex,front,back\n0,1e300,1\n" + body.substr(body.find('\n') + 1);
+  reject(huge, "line 2: front must lie in 0 .. 1e6 mm");
   replaceCsv(good);
   EXPECT_TRUE(loadSession(session()).ok());
 }

@@ -92,13 +92,13 @@ TEST(StrokesTest, EachMistakeIsOneLineNamingTheStroke) {
   expectError(withSecond("origin", "[1, 2]"), "stroke 2: origin: expected [x, y, z]");
   expectError(withSecond("origin", "[1, 2, \"z\"]"), "stroke 2: origin: expected a number");
   expectError(withSecond("direction", "[0, 0, 0]"), "stroke 2: direction: must not be zero");
-  expectError(withSecond("duration_s", "-0.5"), "stroke 2: duration_s: must be >= 0");
+  expectError(withSecond("duration_s", "-0.5"), "stroke 2: duration_s: must lie in 0 .. 3600");
   expectError(withSecond("duration_s", "1e999"), "not valid JSON");  // JSON has no inf
   expectError(withSecond("pressure", "0.5"), "stroke 2: unknown key 'pressure'");
   // A cylinder with a bad radius.
   std::string cyl = withSecond("angle_deg", "");
   cyl.insert(cyl.rfind('}'), ",\"radius\": 0");
-  expectError(cyl, "stroke 2: radius: must be > 0");
+  expectError(cyl, "stroke 2: radius: must lie in (0, 1e6] mm");
 }
 
 TEST(StrokesTest, MissingFileIsOneError) {

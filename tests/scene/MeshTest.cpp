@@ -345,9 +345,10 @@ TEST_F(MeshFiles, NonFiniteVertexIsNamed) {
   p[2].y = std::numeric_limits<double>::infinity();
   ASSERT_TRUE(writeMesh(path("n.stl"), p, {{0, 1, 2}}).ok());
   EXPECT_FAILS_WITH(readMesh(path("n.stl")), "vertex 2 has a non-finite coordinate");
-  // The OBJ reader skips a vertex it cannot read ("nan"): the face points past the end.
+  // The OBJ reader skips a vertex it cannot read ("nan", and every later
+  // index would shift): the line is named.
   EXPECT_FAILS_WITH(readMesh(write("n.obj", "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n")),
-                    "face 0 refers to vertex 3, but the file has only 2 vertices");
+                    "line 3: a vertex that is not three finite numbers");
 }
 
 TEST_F(MeshFiles, FaceIndexOutOfRangeIsNamed) {
@@ -363,11 +364,12 @@ TEST_F(MeshFiles, FaceIndexOutOfRangeIsNamed) {
 
 // What OpenMesh's text readers make of malformed files, and where it shows.
 TEST_F(MeshFiles, TruncatedAndMalformedTextFails) {
-  // The OBJ reader skips a vertex with too few coordinates or beyond the float range.
+  // The OBJ reader skips a vertex with too few coordinates or beyond the
+  // float range: the line is named.
   EXPECT_FAILS_WITH(readMesh(write("t.obj", "v 0 0 0\nv 1 0 0\nv 0 1\nf 1 2 3\n")),
-                    "face 0 refers to vertex 3, but the file has only 2 vertices");
+                    "line 3: a vertex that is not three finite numbers");
   EXPECT_FAILS_WITH(readMesh(write("h.obj", "v 0 0 0\nv 1 0 0\nv 1e39 1 0\nf 1 2 3\n")),
-                    "face 0 refers to vertex 3, but the file has only 2 vertices");
+                    "line 3: a vertex that is not three finite numbers");
   EXPECT_FAILS_WITH(readMesh(write("b.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n")),
                     "face 0 refers to a vertex before the first (OBJ counts from 1)");
   // Counts the file cannot hold stop OpenMesh before it loops over them.

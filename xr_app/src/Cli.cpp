@@ -1,6 +1,8 @@
 #include "xr_app/Cli.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 
 #include "Commands.hpp"
@@ -9,6 +11,28 @@
 namespace thinvol::app {
 
 namespace {
+
+// Every number option must be finite: CLI11's range checks let NaN through
+// (every comparison with it is false) and "inf" parses as a double.
+// Checked over the parsed command's options by their type (FLOAT, also
+// FLOAT x 3 and FLOAT:... with a check), token by token.
+bool finiteOptions(const CLI::App& app) {
+  for (const CLI::Option* o : app.get_options()) {
+    if (o->count() == 0 || o->get_type_name().find("FLOAT") == std::string::npos) continue;
+    for (const std::string& token : o->results()) {
+      char* end = nullptr;
+      const double v = std::strtod(token.c_str(), &end);
+      if (end != token.c_str() && !std::isfinite(v)) {
+        std::fprintf(stderr, "error: %s: must be a finite number, got '%s'\n",
+                     o->get_name().c_str(), token.c_str());
+        return false;
+      }
+    }
+  }
+  for (const CLI::App* sub : app.get_subcommands())
+    if (!finiteOptions(*sub)) return false;
+  return true;
+}
 
 int reportError(const Error& e) {
   std::fprintf(stderr, "error: %s\n", e.message().c_str());
@@ -53,6 +77,7 @@ int runCli(int argc, char** argv) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
   }
+  if (!finiteOptions(app)) return 2;
   try {
     for (auto& [cmd, run] : commands) {
       if (!cmd->parsed()) continue;

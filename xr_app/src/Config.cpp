@@ -1,5 +1,6 @@
 #include "Config.hpp"
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 
@@ -54,8 +55,8 @@ Result<void> overlay(const fs::path& file, RenderConfig& c) {
       if (!p) return badInput(file.string(), key + " must be a table with tf_min and tf_max");
       TfPreset preset;
       auto lo = (*p)["tf_min"].value<double>(), hi = (*p)["tf_max"].value<double>();
-      if (!lo || !hi || !(*hi > *lo))
-        return badInput(file.string(), key + " needs numbers tf_min < tf_max");
+      if (!lo || !hi || !std::isfinite(*lo) || !std::isfinite(*hi) || !(*hi > *lo))
+        return badInput(file.string(), key + " needs finite numbers tf_min < tf_max");
       preset.tfMin = *lo;
       preset.tfMax = *hi;
       c.tfPresets[std::string(name.str())] = preset;

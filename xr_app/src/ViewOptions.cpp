@@ -129,18 +129,30 @@ glm::dvec3 vec3(const std::vector<double>& v) {
 
 }  // namespace
 
+namespace {
+
+// A constant volume (or shell) has no window of its own: one unit above
+// its value, so the defaults are always a valid window.
+void widenEmpty(DataWindow& w) {
+  if (!(w.tfMax > w.tfMin)) w.tfMax = w.tfMin + 1.0;
+}
+
+}  // namespace
+
 DataWindow dataWindow(const LoadedScene& scene, double front, double back) {
   DataWindow w;
   const auto [vmin, vmax] = sceneValueRange(scene);
   w.tfMin = vmin + 0.25 * (vmax - vmin);
   w.tfMax = vmax;
   w.iso = 0.5 * (vmin + vmax);
+  widenEmpty(w);
   const Volume* v = sampledVolume(scene);
   if (sceneType(scene) == VoxelType::U8 || !v) return w;
   w.stats = shellSampleStats(*v, scene.mesh.curved, scene.mesh.faces, front, back);
   if (w.stats.empty()) return w;
   std::tie(w.tfMin, w.tfMax) = percentileWindow(w.stats);
   w.iso = 0.5 * (w.tfMin + w.tfMax);
+  widenEmpty(w);
   w.fromSamples = true;
   return w;
 }

@@ -1,0 +1,130 @@
+#include "MeshHeaders.hpp"
+
+#include "TextNumbers.hpp"
+
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <vector>
+
+namespace thinvol::detail {
+
+namespace {
+
+constexpr std::size_t kPlyHeaderLimit = 1u << 20;
+
+std::vector<std::string> words(const std::string& line) {
+  std::istringstream in(line);
+  std::vector<std::string> w;
+  for (std::string s; in >> s;) w.push_back(s);
+  return w;
+}
+
+}  // namespace
+
+Result<void> guardPlyHeader(const std::filesystem::path& path, std::uintmax_t fileSize) {
+  const std::string where = path.string();
+  std::ifstream in(path, std::ios::binary);
+  std::string text(kPlyHeaderLimit, '\0');
+  in.read(text.data(), std::streamsize(text.size()));
+  text.resize(std::size_t(in.gcount()));
+  static const std::set<std::string> types = {
+      "char",  "uchar",  "short", "ushort", "int",    "uint",    "float",   "double",
+      "int8",  "uint8",  "int16", "uint16", "int32",  "uint32",  "float32", "float64"};
+  auto bad = [&](int line, const std::string& what) {
+    return badInput(where, "not a readable PLY file: header line " + std::to_string(line) + ": " +
+                               what);
+  };
+  std::size_t pos = 0;
+  int lineNo = 0;
+  bool elements = false, vertex = false, inVertex = false;
+  int xyz = 0;
+  while (pos < text.size()) {
+    std::size_t nl = text.find('\n', pos);
+    if (nl == std::string::npos) break;
+    std::string line = text.substr(pos, nl - pos);
+    pos = nl + 1;
+    ++lineNo;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::vector<std::string> w = words(line);
+    if (lineNo == 1) {
+      if (line != "ply") return badInput(where, "not a readable PLY file: the first line is not \"ply\"");
+      continue;
+    }
+    if (lineNo == 2) {
+      if (w.size() != 3 || w[0] != "format" ||
+          (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian") ||
+          w[2] != "1.0")
+        return bad(lineNo, "expected \"format ascii|binary_little_endian|binary_big_endian 1.0\"");
+      continue;
+    }
+    if (w.empty()) return bad(lineNo, "an empty line");
+    const std::string& k = w[0];
+    if (k == "comment" || k == "obj_info") continue;
+    if (k == "end_header") {
+      if (!vertex) return badInput(where, "not a readable PLY file: no vertex element");
+      if (xyz != 7) return badInput(where, "not a readable PLY file: the vertex element lacks x, y or z");
+      return {};
+    }
+    if (k == "element") {
+      std::uint64_t n = 0;
+      if (w.size() != 3 || !wholeNumber(w[2], fileSize, n))
+        return bad(lineNo, "expected \"element NAME COUNT\" with COUNT at most the file's " +
+                               std::to_string(fileSize) + " bytes");
+      elements = true;
+      inVertex = w[1] == "vertex";
+      if (inVertex && vertex) return bad(lineNo, "a second vertex element");
+      vertex = vertex || inVertex;
+      continue;
+    }
+    if (k == "property") {
+      if (!elements) return bad(lineNo, "a property before any element");
+      const bool list = w.size() == 5 && w[1] == "list";
+      if (list ? !(types.count(w[2]) && types.count(w[3]))
+               : !(w.size() == 3 && types.count(w[1])))
+        return bad(lineNo, "expected \"property TYPE NAME\" or \"property list TYPE TYPE NAME\" "
+                           "with a PLY type");
+      if (inVertex && !list) {
+        if (w[2] == "x") xyz |= 1;
+        if (w[2] == "y") xyz |= 2;
+        if (w[2] == "z") xyz |= 4;
+      }
+      continue;
+    }
+    return bad(lineNo, "unknown keyword '" + k.substr(0, 40) + "'");
+  }
+  return badInput(where, text.size() >= kPlyHeaderLimit
+                             ? "not a readable PLY file: no end_header within 1 MiB"
+                             : "not a readable PLY file: the header has no end_header");
+}
+
+ObjVertexLines scanObjVertexLines(const std::filesystem::path& path) {
+  ObjVertexLines out;
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::uint64_t n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    std::size_t a = line.find_first_not_of(" \t");
+    if (a == std::string::npos || line[a] != 'v' || a + 1 >= line.size() ||
+        (line[a + 1] != ' ' && line[a + 1] != '\t'))
+      continue;
+    ++out.count;
+    if (out.firstBadLine) continue;
+    const char* p = line.c_str() + a + 1;
+    bool ok = true;
+    for (int i = 0; i < 3 && ok; ++i) {
+      char* end = nullptr;
+      const double v = std::strtod(p, &end);
+      ok = end != p && std::isfinite(v) && std::abs(v) <= 3.4e38;  // OpenMesh reads floats
+      p = end;
+    }
+    if (!ok) out.firstBadLine = n;
+  }
+  return out;
+}
+
+}  // namespace thinvol::detail

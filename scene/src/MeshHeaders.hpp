@@ -1,0 +1,31 @@
+// Checks of mesh files made before OpenMesh reads them (MeshIO.cpp): what
+// its readers crash on or read past unseen. Private to scene.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "scene/Result.hpp"
+
+namespace thinvol::detail {
+
+// A PLY header, line by line, before OpenMesh's reader (which crashes on a
+// property before any element, e.g. after a damaged "element" keyword):
+// "ply", a format line (ascii or binary, 1.0), then only comment,
+// obj_info, element NAME COUNT (COUNT at most the file's size),
+// property TYPE NAME and property list TYPE TYPE NAME with PLY's types,
+// end_header within 1 MiB; a vertex element with x, y and z.
+Result<void> guardPlyHeader(const std::filesystem::path& path, std::uintmax_t fileSize);
+
+// The vertex lines of an OBJ ("v x y z [w]"): how many, and the first that
+// is not three finite numbers (OpenMesh's reader skips such a line, and
+// every later face index shifts).
+struct ObjVertexLines {
+  std::uint64_t count = 0;
+  std::optional<std::uint64_t> firstBadLine;  // 1-based
+};
+ObjVertexLines scanObjVertexLines(const std::filesystem::path& path);
+
+}  // namespace thinvol::detail
