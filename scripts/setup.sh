@@ -22,6 +22,8 @@ packages=(
   # chunked volumes: codecs, HTTP, lazy TIFF; python3-zarr writes the Zarr v2 test fixtures
   libblosc-dev libzstd-dev libcurl4-openssl-dev libtiff-dev python3-zarr python3-numcodecs python3-tifffile
   xvfb xauth xdotool python3 python3-matplotlib python3-numpy
+  # GNU time: the resource-bound tests measure a command's peak RSS as a user would
+  time
   # a real MRI (Colin27, /usr/share/mricron/templates/ch2better.nii.gz) for the real-data tests
   mricron-data
   # Monado build dependencies (see shared/docs/monado-on-bookworm.md)

@@ -264,34 +264,6 @@ Result<void> checkMetaData(const std::filesystem::path& path, const std::string&
   return checkUncompressed(where, info.fileBytes, available);
 }
 
-// The parts of a NIfTI-1 header that say how many bytes the voxels take on
-// disk: bitpix (ITK may report float when scl_slope rescales) and vox_offset.
-struct NiftiLayout {
-  std::uint64_t bytesPerVoxel = 0;  // 0: unknown
-  double voxOffset = 0;
-};
-
-NiftiLayout niftiLayout(const std::string& h) {
-  NiftiLayout layout;
-  if (h.size() < 348) return layout;
-  auto get = [&](std::size_t at, std::size_t n, void* out, bool swap) {
-    unsigned char b[4];
-    std::memcpy(b, h.data() + at, n);
-    if (swap) std::reverse(b, b + n);
-    std::memcpy(out, b, n);
-  };
-  std::int32_t sizeofHdr = 0;
-  get(0, 4, &sizeofHdr, false);
-  bool swap = sizeofHdr != 348;  // the header's own size tells its byte order
-  std::int16_t bitpix = 0;
-  float voxOffset = 0;
-  get(72, 2, &bitpix, swap);
-  get(108, 4, &voxOffset, swap);
-  if (bitpix > 0 && bitpix % 8 == 0) layout.bytesPerVoxel = std::uint64_t(bitpix / 8);
-  if (std::isfinite(voxOffset) && voxOffset > 0) layout.voxOffset = double(voxOffset);
-  return layout;
-}
-
 // NIfTI-1: the data of a .nii starts at vox_offset; a .hdr has its data in
 // the .img beside it.
 Result<void> checkNiftiData(const std::filesystem::path& path, const std::string& where,
@@ -307,11 +279,12 @@ Result<void> checkNiftiData(const std::filesystem::path& path, const std::string
     dataPath = img;
   }
   bool compressed = isGzip(dataPath);
-  NiftiLayout layout = niftiLayout(niftiHeaderBytes(path));
-  std::uint64_t perVoxel = layout.bytesPerVoxel ? layout.bytesPerVoxel : info.componentBytes;
+  auto layout = guardNiftiHeader(where, niftiHeaderBytes(path));
+  if (!layout) return layout.error();
+  std::uint64_t perVoxel = layout->bytesPerVoxel ? layout->bytesPerVoxel : info.componentBytes;
   auto declared = checkedProduct(where, info.voxels, perVoxel, 1, 1);
   if (!declared.ok()) return declared.error();
-  double off = layout.voxOffset;
+  double off = layout->voxOffset;
   if (singleFile) off = std::max(off, 352.0);
   std::uint64_t offset = std::uint64_t(off);
   if (compressed) {
@@ -394,7 +367,10 @@ Result<Volume> loadFile(const std::filesystem::path& path, const VolumeLoadOptio
   }
   const std::string kind = formatName(format);
   // Our checks first: the headers ITK's readers abort or hang on.
-  if (format == Format::Nifti) TV_TRY(guardNiftiHeader(where, niftiHeaderBytes(path)));
+  if (format == Format::Nifti) {
+    auto nifti = guardNiftiHeader(where, niftiHeaderBytes(path));
+    if (!nifti) return nifti.error();
+  }
   if (format == Format::Meta) TV_TRY(guardMetaHeader(path, where));
   if (!io->CanReadFile(where.c_str()))
     return badInput(where, std::string("not a readable ") + kind + " file (header not recognized)");

@@ -151,7 +151,7 @@ Error notMeta(const std::string& where, const std::string& what) {
 
 }  // namespace
 
-Result<void> guardNiftiHeader(const std::string& where, const std::string& h) {
+Result<NiftiLayout> guardNiftiHeader(const std::string& where, const std::string& h) {
   if (h.size() < 348)
     return notNifti(where, "truncated NIfTI header: " + std::to_string(h.size()) +
                                " of 348 bytes");
@@ -171,7 +171,9 @@ Result<void> guardNiftiHeader(const std::string& where, const std::string& h) {
   double pixdim[8], quat[6], srow[12];
   double voxOffset;
   int qformCode, sformCode;
+  std::int64_t bitpix;
   if (two) {
+    bitpix = f.at<std::int16_t>(14);
     for (int i = 0; i < 8; ++i) dim[i] = f.at<std::int64_t>(16 + 8 * i);
     for (int i = 0; i < 8; ++i) pixdim[i] = f.at<double>(104 + 8 * i);
     voxOffset = double(f.at<std::int64_t>(168));
@@ -180,6 +182,7 @@ Result<void> guardNiftiHeader(const std::string& where, const std::string& h) {
     for (int i = 0; i < 6; ++i) quat[i] = f.at<double>(352 + 8 * i);
     for (int i = 0; i < 12; ++i) srow[i] = f.at<double>(400 + 8 * i);
   } else {
+    bitpix = f.at<std::int16_t>(72);
     for (int i = 0; i < 8; ++i) dim[i] = f.at<std::int16_t>(40 + 2 * i);
     for (int i = 0; i < 8; ++i) pixdim[i] = f.at<float>(76 + 4 * i);
     voxOffset = f.at<float>(108);
@@ -197,8 +200,10 @@ Result<void> guardNiftiHeader(const std::string& where, const std::string& h) {
   for (int i = 0; i <= std::min<std::int64_t>(dim[0], 3); ++i)
     if (!std::isfinite(pixdim[i]))
       return notNifti(where, "pixdim[" + std::to_string(i) + "] is not finite");
-  if (!std::isfinite(voxOffset) || voxOffset < 0.0)
-    return notNifti(where, "vox_offset is not a finite, non-negative number");
+  // No file is 2^50 bytes long; the bound keeps the offset's conversion
+  // to an integer defined.
+  if (!(voxOffset >= 0.0 && voxOffset <= 0x1p50))
+    return notNifti(where, "vox_offset is not a number of bytes from 0 to 2^50");
   if (qformCode > 0)
     for (double q : quat)
       if (!std::isfinite(q))
@@ -212,7 +217,10 @@ Result<void> guardNiftiHeader(const std::string& where, const std::string& h) {
     if (!(std::abs(glm::determinant(m)) > 1e-12 * scale))
       return notNifti(where, "the sform (srow_x..z) is singular (axes parallel or zero)");
   }
-  return {};
+  NiftiLayout layout;
+  if (bitpix > 0 && bitpix % 8 == 0) layout.bytesPerVoxel = std::uint64_t(bitpix / 8);
+  layout.voxOffset = voxOffset;
+  return layout;
 }
 
 namespace {

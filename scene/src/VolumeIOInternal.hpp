@@ -131,8 +131,14 @@ std::string niftiHeaderBytes(const std::filesystem::path& path);
 // Before ITK reads a NIfTI-1 or NIfTI-2 header: byte order, dim (1 to 7
 // axes, each 1..2^31-1), pixdim, vox_offset, and a qform / sform (when its
 // code says it is used) finite, the sform invertible. ITK's reader calls
-// abort() in VNL on a non-finite matrix.
-Result<void> guardNiftiHeader(const std::string& where, const std::string& header);
+// abort() in VNL on a non-finite matrix. Returns the parts that say how
+// many bytes the voxels take on disk: bitpix (ITK may report float when
+// scl_slope rescales) and vox_offset (0 .. 2^50).
+struct NiftiLayout {
+  std::uint64_t bytesPerVoxel = 0;  // 0: unknown
+  double voxOffset = 0;
+};
+Result<NiftiLayout> guardNiftiHeader(const std::string& where, const std::string& header);
 // Before ITK reads a MetaImage header: it ends with ElementDataFile within
 // 1 MiB, NDims is 1..16 (MetaIO loops over a huge one), DimSize has NDims
 // sizes, ElementType is a scalar MET_ type and present (MetaIO overflows a

@@ -60,8 +60,12 @@ class CliFixture : public ::testing::Test {
   void TearDown() override {
     if (!HasFailure()) fs::remove_all(dir);
   }
-  RunResult run(const std::vector<std::string>& args) {
-    std::string cmd = shellQuote(THINVOL_BINARY);
+  RunResult run(const std::vector<std::string>& args) { return runWith({}, args); }
+  // The binary started by `prefix` (e.g. /usr/bin/time -f %M -o FILE).
+  RunResult runWith(const std::vector<std::string>& prefix, const std::vector<std::string>& args) {
+    std::string cmd;
+    for (const auto& p : prefix) cmd += shellQuote(p) + " ";
+    cmd += shellQuote(THINVOL_BINARY);
     for (const auto& a : args) cmd += " " + shellQuote(a);
     cmd += " >" + shellQuote((dir / "stdout.txt").string()) + " 2>" +
            shellQuote((dir / "stderr.txt").string());

@@ -110,6 +110,12 @@ TEST_F(Hardening, NiftiMatricesAreCheckedBeforeItk) {
   const float identity[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
   const float quat[6] = {nan, 0, 0, 0, 0, 0};
   expectVolumeRefused("qform_nan.nii", nifti(identity, quat), "the qform");
+  // vox_offset 1e30: its conversion to a byte offset was undefined (found by
+  // fuzz_volume_file).
+  std::string far = nifti(identity);
+  const float huge = 1e30f;
+  std::memcpy(far.data() + 108, &huge, 4);
+  expectVolumeRefused("offset.nii", far, "vox_offset is not a number of bytes");
   // A .nii.gz: the header inside the stream.
   const fs::path gz = write("sform.nii", nifti(srow));
   ASSERT_EQ(std::system(("gzip -f " + shellQuote(gz.string())).c_str()), 0);
