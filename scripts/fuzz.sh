@@ -58,8 +58,11 @@ cmake --build "$build" --target "$target"
 
 mkdir -p "$build/corpus/$target" "$build/artifacts"
 # Leaks are not what these runs look for (libtiff and ITK keep process-wide state).
-export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1}
-export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+# The reports also go to files: while a library reads, the readers take
+# descriptor 2 (scene/src/LibraryOutput.*), and a report written then would
+# be lost with it.
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1:log_path=$build/artifacts/asan}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1:log_path=$build/artifacts/ubsan}
 exec "$build/tests/fuzz/$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
   -max_len=65536 -dict="$root/tests/fuzz/$dict" -artifact_prefix="$build/artifacts/$target-" \
   -print_final_stats=1 "$@" "$build/corpus/$target" "$root/tests/fuzz/corpus/$target"

@@ -101,6 +101,38 @@ Result<void> guardPlyHeader(const std::filesystem::path& path, std::uintmax_t fi
                              : "not a readable PLY file: the header has no end_header");
 }
 
+namespace {
+
+// A non-zero integer (an OBJ index, relative when negative).
+bool objIndex(const std::string& s) {
+  std::size_t i = s.size() > 1 && s[0] == '-' ? 1 : 0;
+  if (i >= s.size() || s.size() - i > 18 || s[i] == '0') return false;
+  for (; i < s.size(); ++i)
+    if (!std::isdigit(static_cast<unsigned char>(s[i]))) return false;
+  return true;
+}
+
+// v, v/t, v//n or v/t/n.
+bool objCorner(const std::string& c) {
+  const std::size_t a = c.find('/');
+  if (a == std::string::npos) return objIndex(c);
+  const std::size_t b = c.find('/', a + 1);
+  const std::string t = c.substr(a + 1, b == std::string::npos ? std::string::npos : b - a - 1);
+  if (!objIndex(c.substr(0, a))) return false;
+  if (b == std::string::npos) return objIndex(t);
+  return (t.empty() || objIndex(t)) && objIndex(c.substr(b + 1));
+}
+
+bool objFace(const std::string& line, std::size_t from) {
+  const std::vector<std::string> corners = words(line.substr(from));
+  if (corners.size() < 3) return false;
+  for (const std::string& c : corners)
+    if (!objCorner(c)) return false;
+  return true;
+}
+
+}  // namespace
+
 ObjVertexLines scanObjVertexLines(const std::filesystem::path& path) {
   ObjVertexLines out;
   std::ifstream in(path, std::ios::binary);
@@ -108,10 +140,13 @@ ObjVertexLines scanObjVertexLines(const std::filesystem::path& path) {
   std::uint64_t n = 0;
   while (std::getline(in, line)) {
     ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     std::size_t a = line.find_first_not_of(" \t");
-    if (a == std::string::npos || line[a] != 'v' || a + 1 >= line.size() ||
-        (line[a + 1] != ' ' && line[a + 1] != '\t'))
-      continue;
+    const bool keyword = a != std::string::npos && a + 1 < line.size() &&
+                         (line[a + 1] == ' ' || line[a + 1] == '\t');
+    if (keyword && line[a] == 'f' && !out.firstBadFace && !objFace(line, a + 1))
+      out.firstBadFace = n;
+    if (!keyword || line[a] != 'v') continue;
     ++out.count;
     if (out.firstBadLine) continue;
     const char* p = line.c_str() + a + 1;

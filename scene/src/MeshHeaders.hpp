@@ -19,12 +19,16 @@ namespace thinvol::detail {
 // end_header within 1 MiB; a vertex element with x, y and z.
 Result<void> guardPlyHeader(const std::filesystem::path& path, std::uintmax_t fileSize);
 
-// The vertex lines of an OBJ ("v x y z [w]"): how many, and the first that
-// is not three finite numbers (OpenMesh's reader skips such a line, and
-// every later face index shifts).
+// The vertex and face lines of an OBJ, before OpenMesh's reader: how many
+// vertex lines ("v x y z [w]"), the first that is not three finite numbers
+// (OpenMesh skips such a line, and every later face index shifts), and the
+// first face line ("f ...") that is not three or more corners of the form
+// v, v/t, v//n or v/t/n with non-zero integer indices (OpenMesh's reader
+// asserts on some, e.g. "f /1 2/2 x": abort()).
 struct ObjVertexLines {
   std::uint64_t count = 0;
-  std::optional<std::uint64_t> firstBadLine;  // 1-based
+  std::optional<std::uint64_t> firstBadLine;  // 1-based: a vertex line
+  std::optional<std::uint64_t> firstBadFace;  // 1-based: a face line
 };
 ObjVertexLines scanObjVertexLines(const std::filesystem::path& path);
 

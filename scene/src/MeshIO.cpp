@@ -341,6 +341,14 @@ Result<RawMesh> readMesh(const std::filesystem::path& path, bool wantUV) {
   if (size == 0) return badInput(where, "the file is empty: no vertices");
 
   if (*format == MeshFormat::Ply) TV_TRY(detail::guardPlyHeader(path, size));
+  std::optional<detail::ObjVertexLines> objLines;
+  if (*format == MeshFormat::Obj) {
+    objLines = detail::scanObjVertexLines(path);
+    if (objLines->firstBadFace)
+      return badInput(where, "line " + std::to_string(*objLines->firstBadFace) +
+                                 ": a face that is not three or more corners v, v/t, v//n or "
+                                 "v/t/n (non-zero integers)");
+  }
 
   RecordingImporter om(size);
   OMIO::Options options;
@@ -375,9 +383,9 @@ Result<RawMesh> readMesh(const std::filesystem::path& path, bool wantUV) {
 
   RawMesh m;
   m.positions = std::move(om.positions);
-  if (*format == MeshFormat::Obj) {
+  if (objLines) {
     // OpenMesh skips a vertex line it cannot read; every later index shifts.
-    const detail::ObjVertexLines v = detail::scanObjVertexLines(path);
+    const detail::ObjVertexLines& v = *objLines;
     if (v.firstBadLine)
       return badInput(where, "line " + std::to_string(*v.firstBadLine) +
                                  ": a vertex that is not three finite numbers");

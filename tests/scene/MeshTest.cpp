@@ -381,10 +381,17 @@ TEST_F(MeshFiles, TruncatedAndMalformedTextFails) {
         "element vertex 4000000000\nproperty float x\nend_header\n0\n"})
     EXPECT_FAILS_WITH(readMesh(write("h.ply", std::string("ply\nformat ascii 1.0\n") + header)),
                       "not a readable PLY file");
-  // The OBJ reader drops a face with fewer than three vertices: vertex 3 is unused.
+  // The OBJ reader would drop a face with fewer than three vertices, and
+  // asserts (abort) on some damaged corners ("/1"): such lines are named.
   EXPECT_FAILS_WITH(
       loadAsPair(write("l.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nv 1 1 0\nf 2 4\n")),
-      "vertex 3 is used by no face");
+      "line 6: a face that is not three or more corners");
+  EXPECT_FAILS_WITH(readMesh(write("c.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf /1 2/1 3\n"),
+                             true),
+                    "line 5: a face that is not three or more corners");
+  EXPECT_TRUE(readMesh(write("ok.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n"
+                                       "f 1/1/1 2//1 -1/1\r\n"))
+                  .ok());
   // An OFF file that ends early: its reader repeats the last face read.
   const fs::path t2 = write("t2.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n");
   Result<RawMesh> m = readMesh(t2);
