@@ -101,6 +101,54 @@ Result<void> guardPlyHeader(const std::filesystem::path& path, std::uintmax_t fi
                              : "not a readable PLY file: the header has no end_header");
 }
 
+Result<void> guardOffFile(const std::filesystem::path& path, std::uintmax_t fileSize) {
+  const std::string where = path.string();
+  auto bad = [&](std::uint64_t line, const std::string& what) {
+    return badInput(where, "not a readable OFF file: line " + std::to_string(line) + ": " + what);
+  };
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::uint64_t n = 0, vertices = 0, faces = 0, seenV = 0, seenF = 0;
+  int stage = 0;  // 0: keyword, 1: counts, 2: vertices, 3: faces
+  while (std::getline(in, line) && (stage < 3 || seenF < faces)) {
+    ++n;
+    const std::size_t hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    std::vector<std::string> w = words(line);
+    if (w.empty()) continue;
+    if (stage == 0) {
+      const std::string& k = w[0];
+      if (k.size() < 3 || k.compare(k.size() - 3, 3, "OFF") != 0)
+        return bad(n, "expected the OFF keyword");
+      if (w.size() > 1 && w[1] == "BINARY")
+        return bad(n, "binary OFF is not supported (write PLY or OBJ)");
+      stage = 1;
+      w.erase(w.begin());
+      if (w.empty()) continue;
+    }
+    if (stage == 1) {
+      if (w.size() < 2 || !wholeNumber(w[0], fileSize, vertices) ||
+          !wholeNumber(w[1], fileSize, faces))
+        return bad(n, "expected the vertex and face counts (each at most the file's size)");
+      stage = vertices > 0 ? 2 : 3;
+      continue;
+    }
+    if (stage == 2) {
+      if (++seenV == vertices) stage = 3;
+      continue;
+    }
+    std::uint64_t corners = 0;
+    if (!wholeNumber(w[0], fileSize, corners) || corners < 3 || corners > w.size() - 1)
+      return bad(n, "a face whose corner count is not 3 .. the numbers after it on its line");
+    ++seenF;
+  }
+  if (stage < 3 || seenF < faces)
+    return badInput(where, "not a readable OFF file: it ends before the " +
+                               std::to_string(vertices) + " vertices and " +
+                               std::to_string(faces) + " faces it announces");
+  return {};
+}
+
 namespace {
 
 // A non-zero integer (an OBJ index, relative when negative).

@@ -19,6 +19,13 @@ namespace thinvol::detail {
 // end_header within 1 MiB; a vertex element with x, y and z.
 Result<void> guardPlyHeader(const std::filesystem::path& path, std::uintmax_t fileSize);
 
+// An OFF file before OpenMesh's reader, which takes a face's corner count
+// as it stands (4294967295: 4e9 vertex handles pushed, memory runs out):
+// the header keyword (binary OFF is refused), the counts (each at most the
+// file's size), then the vertex lines, then each face line's count n must
+// be 3 .. the numbers on its line after n.
+Result<void> guardOffFile(const std::filesystem::path& path, std::uintmax_t fileSize);
+
 // The vertex and face lines of an OBJ, before OpenMesh's reader: how many
 // vertex lines ("v x y z [w]"), the first that is not three finite numbers
 // (OpenMesh skips such a line, and every later face index shifts), and the

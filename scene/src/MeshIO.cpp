@@ -341,6 +341,7 @@ Result<RawMesh> readMesh(const std::filesystem::path& path, bool wantUV) {
   if (size == 0) return badInput(where, "the file is empty: no vertices");
 
   if (*format == MeshFormat::Ply) TV_TRY(detail::guardPlyHeader(path, size));
+  if (*format == MeshFormat::Off) TV_TRY(detail::guardOffFile(path, size));
   std::optional<detail::ObjVertexLines> objLines;
   if (*format == MeshFormat::Obj) {
     objLines = detail::scanObjVertexLines(path);

@@ -374,7 +374,12 @@ TEST_F(MeshFiles, TruncatedAndMalformedTextFails) {
                     "face 0 refers to a vertex before the first (OBJ counts from 1)");
   // Counts the file cannot hold stop OpenMesh before it loops over them.
   EXPECT_FAILS_WITH(readMesh(write("c.off", "OFF\n4000000000 1 0\n0 0 0\n")),
-                    "not a readable OFF file: it ends before the vertices and faces it announces");
+                    "not a readable OFF file: line 2: expected the vertex and face counts");
+  // A face count OpenMesh would take as it stands (4e9 corners: memory runs
+  // out; found by fuzz_mesh_file), and binary OFF, are refused first.
+  EXPECT_FAILS_WITH(readMesh(write("n.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4294967295 0 1 2\n")),
+                    "line 6: a face whose corner count is not 3");
+  EXPECT_FAILS_WITH(readMesh(write("b.off", "OFF BINARY\n")), "binary OFF is not supported");
   // PLY headers without end_header or with a bad number (OpenMesh's loops never end).
   for (const char* header :
        {"element vertex 3\nproperty float x\n", "element vertex a\nend_header\n",
@@ -392,12 +397,10 @@ TEST_F(MeshFiles, TruncatedAndMalformedTextFails) {
   EXPECT_TRUE(readMesh(write("ok.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n"
                                        "f 1/1/1 2//1 -1/1\r\n"))
                   .ok());
-  // An OFF file that ends early: its reader repeats the last face read.
-  const fs::path t2 = write("t2.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n");
-  Result<RawMesh> m = readMesh(t2);
-  ASSERT_TRUE(m.ok()) << messageOf(m);
-  EXPECT_EQ(m->faces, (std::vector<Face>{{0, 1, 2}, {0, 1, 2}}));
-  EXPECT_FAILS_WITH(loadAsPair(t2), "edge (0, 1) is used twice in the same direction");
+  // An OFF file that ends early (its reader would repeat the last face read).
+  EXPECT_FAILS_WITH(
+      readMesh(write("t2.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n")),
+      "it ends before the 4 vertices and 2 faces it announces");
 }
 
 TEST_F(MeshFiles, RepeatedIndexIsKeptAndReportedAsDegenerate) {
