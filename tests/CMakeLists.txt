@@ -70,8 +70,9 @@ endif()
 
 # The XR app on the real Monado runtime (null compositor) with both
 # validation layers on; its pure parts (eye cameras, placement, bindings).
-# The tests share Monado's remote-driver port 4242: RESOURCE_LOCK keeps
-# them from running at the same time under ctest -j.
+# Each run of the remote driver has a port of its own (XrTestUtil.hpp
+# remoteDriverPort), so checkouts side by side do not meet; the tests still
+# run one at a time (RUN_SERIAL: each loads both cores for seconds).
 file(GLOB THINVOL_XR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/xr/*.cpp)
 if(THINVOL_XR_TEST_SOURCES)
   add_executable(thinvol_xr_tests ${THINVOL_XR_TEST_SOURCES})
@@ -83,7 +84,7 @@ if(THINVOL_XR_TEST_SOURCES)
     THINVOL_MONADO_MANIFEST="${PROJECT_SOURCE_DIR}/.deps/monado-v25.0.0/build/openxr_monado-dev.json")
   add_dependencies(thinvol_xr_tests thinvol)
   gtest_discover_tests(thinvol_xr_tests DISCOVERY_TIMEOUT 60
-    PROPERTIES RESOURCE_LOCK monado_xr RUN_SERIAL TRUE TIMEOUT 300)
+    PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 endif()
 
 # thinvol bench, run as a user runs it (--tiny), with the validation layer on.

@@ -51,7 +51,8 @@ TEST_F(XrRemote, ControllerPaintsGrabsAndCyclesTools) {
   SKIP_WITHOUT_MONADO();
   const fs::path session = dir / "session", cap = dir / "capture";
   const fs::path outFile = dir / "out.txt", errFile = dir / "err.txt";
-  const std::string cmd = "exec " + xrEnvironment(Driver::Remote) + " " +
+  const RemotePort port = remoteDriverPort(dir / "xdg");
+  const std::string cmd = "exec " + xrEnvironment(Driver::Remote) + " " + port.env + " " +
                           commandLine({"-v", "xr", "--demo", "scroll", "--eye-size", "32x24",
                                        "--session", session.string(), "--capture", cap.string()}) +
                           " </dev/null >" + quote(outFile.string()) + " 2>" +
@@ -70,7 +71,8 @@ TEST_F(XrRemote, ControllerPaintsGrabsAndCyclesTools) {
   std::atomic<bool> stop{false}, connected{false};
   std::thread sender([&] {
     RemoteClient c;
-    while (!stop && !c.connect()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    while (!stop && !c.connect(port.port))
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
     connected = !stop.load();
     while (!stop) {
       RemoteData d;

@@ -63,9 +63,10 @@ class TabletRun {
       : session(dir / "session"),
         cap(dir / "capture"),
         outFile_(dir / "out.txt"),
-        errFile_(dir / "err.txt") {
+        errFile_(dir / "err.txt"),
+        port_(remoteDriverPort(dir / "xdg")) {
     const std::string cmd =
-        "exec " + xrEnvironment(Driver::Remote) + " " +
+        "exec " + xrEnvironment(Driver::Remote) + " " + port_.env + " " +
         commandLine({"-v", "xr", "--demo", "scroll", "--eye-size", "32x24", "--session",
                      session.string(), "--capture", cap.string()}) +
         " </dev/null >" + quote(outFile_.string()) + " 2>" + quote(errFile_.string());
@@ -74,7 +75,8 @@ class TabletRun {
     state_.left.pose.position = {float(kLeft.x), float(kLeft.y), float(kLeft.z)};
     sender_ = std::thread([this] {
       RemoteClient c;
-      while (!stop_ && !c.connect()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      while (!stop_ && !c.connect(port_.port))
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
       connected = !stop_.load();
       while (!stop_) {
         RemoteData d;
@@ -162,6 +164,7 @@ class TabletRun {
 
  private:
   fs::path outFile_, errFile_;
+  RemotePort port_;
   pid_t pid_ = -1;
   int status_ = 0;
   bool exited_ = false;

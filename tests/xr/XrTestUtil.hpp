@@ -3,8 +3,11 @@
 // validation layer on; reading its --capture output back.
 #pragma once
 
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -55,6 +58,32 @@ inline std::string monadoManifest() {
   } while (false)
 
 enum class Driver { Simulated, Remote };
+
+// Monado's remote driver on a port of this run's own (its config's
+// "remote" node: config_v0.json under $XDG_CONFIG_HOME/monado), so two
+// checkouts, or two runs, never meet on the default 4242. The port is one
+// the kernel just handed out on the loopback.
+struct RemotePort {
+  std::uint16_t port = 0;
+  std::string env;  // XDG_CONFIG_HOME=..., for the command's environment
+};
+inline RemotePort remoteDriverPort(const fs::path& configHome) {
+  RemotePort r;
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof addr;
+  if (fd >= 0 && ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0)
+    r.port = ntohs(addr.sin_port);
+  if (fd >= 0) ::close(fd);
+  fs::create_directories(configHome / "monado");
+  std::ofstream(configHome / "monado" / "config_v0.json")
+      << "{\"remote\": {\"version\": 0, \"port\": " << r.port << ", \"view_count\": 2}}\n";
+  r.env = "XDG_CONFIG_HOME=" + quote(configHome.string());
+  return r;
+}
 
 // The environment of one run: null compositor, the chosen driver, both
 // validation layers.
