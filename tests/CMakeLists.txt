@@ -76,7 +76,8 @@ endif()
 file(GLOB THINVOL_XR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/xr/*.cpp)
 if(THINVOL_XR_TEST_SOURCES)
   add_executable(thinvol_xr_tests ${THINVOL_XR_TEST_SOURCES})
-  target_include_directories(thinvol_xr_tests PRIVATE ${PROJECT_SOURCE_DIR}/xr_app/src)
+  target_include_directories(thinvol_xr_tests PRIVATE ${PROJECT_SOURCE_DIR}/xr_app/src
+                                                      ${CMAKE_CURRENT_SOURCE_DIR}/cli)
   target_link_libraries(thinvol_xr_tests PRIVATE thinvol_app thinvol_warnings GTest::gtest_main
                                                  nlohmann_json::nlohmann_json)
   target_compile_definitions(thinvol_xr_tests PRIVATE

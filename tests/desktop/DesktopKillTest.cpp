@@ -10,7 +10,7 @@
 #include <random>
 
 #include "DesktopFixture.hpp"
-#include "interaction/Session.hpp"
+#include "SessionMonotone.hpp"
 
 namespace thinvol::test {
 namespace {
@@ -26,13 +26,6 @@ std::string firstLine(const std::string& cmd) {
   return out;
 }
 
-bool leftovers(const fs::path& session) {
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(session, ec))
-    if (e.path().filename().string().rfind(".", 0) == 0) return true;
-  return false;
-}
-
 TEST_F(DesktopTest, SigkillWhileSavingLeavesTheLastOrThePreviousSave) {
   if (!onPath("xdotool")) GTEST_SKIP() << "xdotool is not installed";
   int rounds = 6;
@@ -40,8 +33,7 @@ TEST_F(DesktopTest, SigkillWhileSavingLeavesTheLastOrThePreviousSave) {
   const fs::path session = dir / "session";
   std::mt19937 rng(20261218);
   std::uniform_real_distribution<double> moment(0.4, 1.6), after(0.0, 0.15);
-  std::vector<double> front, back;
-  int grownRounds = 0, insideSave = 0;
+  SessionMonotone monotone;
   for (int k = 0; k < rounds; ++k) {
     SCOPED_TRACE("round " + std::to_string(k));
     const fs::path ready = dir / ("ready" + std::to_string(k) + ".json");
@@ -77,27 +69,12 @@ TEST_F(DesktopTest, SigkillWhileSavingLeavesTheLastOrThePreviousSave) {
     int status = 0;
     ::waitpid(app.pid, &status, 0);
     (void)xdo("mouseup 1");
-    insideSave += leftovers(session) ? 1 : 0;
-
-    auto data = interaction::loadSession(session);
-    ASSERT_TRUE(data.ok()) << data.error().message();
-    if (!front.empty()) {
-      ASSERT_EQ(data->front.size(), front.size());
-      bool grew = false;
-      for (std::size_t v = 0; v < front.size(); ++v) {
-        ASSERT_GE(data->front[v], front[v]) << "vertex " << v << ": a step back";
-        ASSERT_GE(data->back[v], back[v]) << "vertex " << v << ": a step back";
-        grew = grew || data->front[v] > front[v];
-      }
-      grownRounds += grew ? 1 : 0;
-    }
-    front = data->front;
-    back = data->back;
+    ASSERT_TRUE(monotone.check(session));
   }
   std::printf("[ kill ] %d rounds: every session loaded, none stepped back; %d grew since the "
               "previous round, %d kills left a save in progress\n",
-              rounds, grownRounds, insideSave);
-  EXPECT_GT(grownRounds, 0) << "no round's painting was saved";
+              rounds, monotone.grown, monotone.insideSave);
+  EXPECT_GT(monotone.grown, 0) << "no round's painting was saved";
 }
 
 }  // namespace
