@@ -6,8 +6,8 @@
 // every kill the session loads and its lengths are at least the previous
 // round's everywhere: the last or the previous save, never a mix or a step
 // back. Rounds: THINVOL_KILL_ROUNDS (default 3; docs/reliability.md
-// records a run of 50). The first round ends with its exit save complete,
-// so the session exists.
+// records a run of 50). The first and the last round end with their exit
+// save complete: the session exists, and the last round's painting shows.
 #include <atomic>
 #include <mutex>
 #include <random>
@@ -67,9 +67,11 @@ TEST_F(XrKill, SigkillDuringTheExitSaveLeavesTheLastOrThePreviousSave) {
     if (painting) {
       std::this_thread::sleep_for(std::chrono::duration<double>(paint(rng)));
       ::kill(pid, SIGTERM);
-      // The first round saves in full: the session exists from then on.
+      // The first round saves in full (the session exists from then on), and
+      // the last (its painting must show).
+      const bool full = k == 0 || k == rounds - 1;
       for (const auto until = Clock::now() + std::chrono::seconds(60);
-           k == 0 && !reaped && Clock::now() < until;) {
+           full && !reaped && Clock::now() < until;) {
         reaped = ::waitpid(pid, &status, WNOHANG) == pid;
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
