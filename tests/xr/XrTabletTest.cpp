@@ -55,11 +55,17 @@ RemotePose aimAt(double x, double y) {
   return r;
 }
 
+std::vector<std::string> withExtra(std::vector<std::string> args,
+                                   const std::vector<std::string>& extra) {
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
 // One `thinvol -v xr --demo scroll` on the remote driver with a session and
 // a capture, the client sending `state` every 10 ms, and the script's steps.
 class TabletRun {
  public:
-  explicit TabletRun(const fs::path& dir)
+  explicit TabletRun(const fs::path& dir, const std::vector<std::string>& extra = {})
       : session(dir / "session"),
         cap(dir / "capture"),
         outFile_(dir / "out.txt"),
@@ -67,8 +73,9 @@ class TabletRun {
         port_(remoteDriverPort(dir / "xdg")) {
     const std::string cmd =
         "exec " + xrEnvironment(Driver::Remote) + " " + port_.env + " " +
-        commandLine({"-v", "xr", "--demo", "scroll", "--eye-size", "32x24", "--session",
-                     session.string(), "--capture", cap.string()}) +
+        commandLine(withExtra({"-v", "xr", "--demo", "scroll", "--eye-size", "32x24", "--session",
+                               session.string(), "--capture", cap.string()},
+                              extra)) +
         " </dev/null >" + quote(outFile_.string()) + " 2>" + quote(errFile_.string());
     pid_ = spawnShell(cmd);
     state_.head.center.position = {0.0f, 1.6f, 0.0f};
@@ -119,6 +126,29 @@ class TabletRun {
     }
     if (failedStep.empty()) failedStep = needle;
     return false;
+  }
+  // The app's stderr holds `needle` at least `count` times.
+  bool waitForCount(const std::string& needle, int count, double seconds) {
+    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                          std::chrono::duration<double>(seconds));
+    while (Clock::now() < until) {
+      const std::string e = err();
+      int n = 0;
+      for (std::size_t p = e.find(needle); p != std::string::npos; p = e.find(needle, p + 1)) ++n;
+      if (n >= count) return true;
+      if (!exited_ && ::waitpid(pid_, &status_, WNOHANG) == pid_) exited_ = true;
+      if (exited_) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (failedStep.empty()) failedStep = needle + " x" + std::to_string(count);
+    return false;
+  }
+  // The app's resident memory now (bytes; 0 when it is gone).
+  std::uint64_t rss() const {
+    std::ifstream in("/proc/" + std::to_string(pid_) + "/status");
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("VmRSS:", 0) == 0) return std::stoull(line.substr(6)) * 1024;
+    return 0;
   }
   bool started(double seconds) {
     return waitFor("-> XR_SESSION_STATE_FOCUSED", seconds) &&
@@ -394,4 +424,87 @@ TEST_F(XrTablet, SelectModeDragSelectsTheRectangleOnThePanel) {
 
 }  // namespace
 
+}  // namespace thinvol::test
+
+namespace thinvol::test {
+namespace {
+
+// A soak of the interactions a user repeats: a stroke (the trigger held
+// 0.6 s with the right hand aimed at the panel), its undo (the tablet's
+// "undo" button, 18th row: (26, 378)), a grab (squeeze, 3 cm there and
+// back), for THINVOL_SOAK_SECONDS (default 30; docs/reliability.md records
+// a 20-minute run). Resident memory, sampled after each cycle, stays within
+// ±5 % of its value at the end of the first third; the run ends cleanly
+// with no validation message. Without the world-in-miniature: with it, RSS
+// grows by ~1.5 MB per rendered frame on lavapipe (an open defect, see
+// docs/reliability.md), which THINVOL_SOAK_MINIATURE=1 shows.
+TEST_F(XrTablet, SoakOfStrokesUndoAndGrabsHoldsMemoryFlat) {
+  SKIP_WITHOUT_MONADO();
+  double seconds = 30.0;
+  if (const char* e = std::getenv("THINVOL_SOAK_SECONDS")) seconds = std::max(10.0, std::atof(e));
+  const bool miniature = std::getenv("THINVOL_SOAK_MINIATURE") != nullptr;
+  TabletRun run(dir, miniature ? std::vector<std::string>{} : std::vector<std::string>{"--no-miniature"});
+  ASSERT_TRUE(run.spawned());
+  ASSERT_TRUE(run.started(120)) << run.err();
+  const RemotePose panel = [] {
+    RemotePose p;
+    p.position = {0.0f, 1.6f, -0.4f};
+    return p;
+  }();
+  const auto t0 = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  std::vector<std::pair<double, std::uint64_t>> samples;
+  int cycles = 0;
+  bool ok = true;
+  while (ok && elapsed() < seconds) {
+    ++cycles;
+    run.edit([&](RemoteController& r) { r.pose = panel; });
+    TabletRun::sleepS(0.2);
+    run.trigger(true);
+    TabletRun::sleepS(0.6);
+    run.trigger(false);
+    ok = run.waitForCount("xr: stroke ", cycles, 30) &&
+         run.click(26, 378, "") && run.waitForCount("xr: tablet undo", cycles, 30);
+    if (!ok) break;
+    run.edit([&](RemoteController& r) {
+      r.pose = panel;
+      r.squeeze = 1.0f;
+    });
+    ok = run.waitForCount("xr: grab\n", cycles, 30);
+    for (int k = 0; ok && k <= 20; ++k) {
+      const float d = 0.03f * float(k <= 10 ? k : 20 - k) / 10.0f;
+      run.edit([&](RemoteController& r) { r.pose.position.x = panel.position.x + d; });
+      TabletRun::sleepS(0.02);
+    }
+    run.edit([](RemoteController& r) { r.squeeze = 0.0f; });
+    ok = ok && run.waitForCount("xr: grab released", cycles, 30);
+    samples.emplace_back(elapsed(), run.rss());
+    if (std::getenv("THINVOL_SOAK_TRACE"))
+      std::printf("[ xr soak ] %.1f s: %.1f MiB\n", samples.back().first,
+                  double(samples.back().second) / 1048576.0);
+  }
+  const XrRun r = run.finish();
+  ASSERT_TRUE(ok) << "the app never said " << run.failedStep << ":\n" << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  expectNoValidationMessages(r);
+  ASSERT_GE(samples.size(), 4u);
+  std::uint64_t reference = 0, lo = ~std::uint64_t(0), hi = 0;
+  for (const auto& [t, bytes] : samples) {
+    if (t < seconds / 3.0) {
+      reference = bytes;
+      continue;
+    }
+    if (!reference) reference = bytes;
+    lo = std::min(lo, bytes);
+    hi = std::max(hi, bytes);
+  }
+  const double mib = 1048576.0;
+  std::printf("[ xr soak ] %.0f s, %d cycles (stroke, undo, grab): RSS %.1f MiB after the first "
+              "third, %.1f .. %.1f MiB after\n",
+              elapsed(), cycles, double(reference) / mib, double(lo) / mib, double(hi) / mib);
+  EXPECT_LE(double(hi), 1.05 * double(reference));
+  EXPECT_GE(double(lo), 0.95 * double(reference));
+}
+
+}  // namespace
 }  // namespace thinvol::test
