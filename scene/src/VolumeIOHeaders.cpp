@@ -276,6 +276,17 @@ Result<void> guardMetaHeader(const std::filesystem::path& path, const std::strin
     return notMeta(where, text.size() >= kHeaderScanLimit
                                ? "the header does not end (no ElementDataFile) within 1 MiB"
                                : "the header has no ElementDataFile line");
+  // MetaIO reads the header as C strings: a NUL hides the rest of a line
+  // from it (and from no check here), a control byte is no text header.
+  for (std::size_t i = 0; i < std::min(end, text.size()); ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c < 0x20 && c != '\n' && c != '\r' && c != '\t')
+      return notMeta(where, "the header holds a control byte (" + std::to_string(int(c)) +
+                                ") at byte " + std::to_string(i));
+  }
+  // MetaIO keeps the data file's name in a fixed buffer.
+  if (dataFile->value.size() > 254)
+    return notMeta(where, "ElementDataFile is longer than 254 characters");
   const HeaderLine* ndimsLine = findField(lines, {"ndims"});
   std::uint64_t ndims = 0;
   if (!ndimsLine || !wholeNumber(ndimsLine->value, 16, ndims) || ndims < 1)
@@ -328,13 +339,17 @@ Result<void> guardMetaHeader(const std::filesystem::path& path, const std::strin
     if (data.size() < 4 || !onePatternConversion(data[0]))
       return notMeta(where, "ElementDataFile pattern '" + dataFile->value +
                                  "': expected NAME%d FIRST LAST STEP with one %d");
-    char* e1 = nullptr;
-    char* e2 = nullptr;
-    char* e3 = nullptr;
-    const long long first = std::strtoll(data[1].c_str(), &e1, 10);
-    const long long lastIndex = std::strtoll(data[2].c_str(), &e2, 10);
-    const long long step = std::strtoll(data[3].c_str(), &e3, 10);
-    if (*e1 || *e2 || *e3 || step == 0 || (lastIndex - first) / step < 0 ||
+    // Whole integers of a few digits each (a slice index).
+    long long v[3] = {0, 0, 0};
+    bool numbers = true;
+    for (int i = 0; i < 3; ++i) {
+      const std::string& t = data[std::size_t(i) + 1];
+      char* end = nullptr;
+      v[i] = std::strtoll(t.c_str(), &end, 10);
+      numbers = numbers && !t.empty() && t.size() <= 9 && end == t.c_str() + t.size();
+    }
+    const long long first = v[0], lastIndex = v[1], step = v[2];
+    if (!numbers || step == 0 || (lastIndex - first) / step < 0 ||
         std::uint64_t((lastIndex - first) / step) >= last)
       return notMeta(where, "ElementDataFile pattern '" + dataFile->value +
                                  "': FIRST LAST STEP must name at most the last axis' " +

@@ -144,6 +144,12 @@ TEST_F(Hardening, MetaImageHeadersAreCheckedBeforeMetaIo) {
   expectVolumeRefused("format.mhd", head + "ElementType = MET_UCHAR\nElementDataFile = s%s%n.raw "
                                            "1 4 1\n",
                       "with one %d");
+  // A NUL inside the ElementDataFile line hid the rest of it from MetaIO,
+  // which then overflowed a buffer (found by fuzz_volume_file).
+  expectVolumeRefused("nul.mhd",
+                      head + "ElementType = MET_UCHAR\nElementDataFile = v.r%dw 1 " +
+                          std::string(4, '\0') + "2  8 8 2\nEle = v.r%dw 1 2 11\n",
+                      "the header holds a control byte (0)");
   write("s1.raw", std::string(16, '\0'));
   expectVolumeRefused("gap.mhd", head + "ElementType = MET_UCHAR\nElementDataFile = s%d.raw 1 4 "
                                         "1\n",
