@@ -16,7 +16,9 @@
 
 layout(set = 0, binding = 0) uniform sampler2DArray thinLayer;
 layout(set = 0, binding = 1) uniform sampler2DArray miniLayer;
-layout(set = 0, binding = 2, std140) uniform CompositeParams {
+// A storage buffer (std430 = std140 here: every member is 16-byte aligned):
+// see CompositePass.cpp for why not a uniform buffer.
+layout(set = 0, binding = 2, std430) readonly buffer CompositeParams {
   mat4 indexFromFrame;   // affine: frame -> volume index coordinates
   mat4 volumeFromFrame;  // affine: frame -> volume physical, relative to its centre
   vec4 dims;             // xyz: the voxel-centre box is [0, dims - 1]

@@ -24,7 +24,11 @@ CompositePass::CompositePass(const Device& device, MemoryAllocator& allocator, V
                  nullptr};
   bindings[1] = {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
                  nullptr};
-  bindings[2] = {2, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  // A storage buffer, not a uniform buffer: lavapipe specialises a shader
+  // on the values of uniform-buffer words its branches test (the areas
+  // below change as the head moves) and keeps every variant it compiled —
+  // ~1.5 MB and a JIT compile per frame.
+  bindings[2] = {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   bindings[3] = {4, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, kViewSelectStages, nullptr};
   DescriptorSetup descriptors = singleDescriptorSet(device, bindings, "composite pass");
   setLayout_ = std::move(descriptors.setLayout);
@@ -38,7 +42,7 @@ CompositePass::CompositePass(const Device& device, MemoryAllocator& allocator, V
 
   uniforms_ =
       Buffer::create(device, allocator, sizeof(CompositeUniforms),
-                     VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUsage::Upload, "composite uniforms")
+                     VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUsage::Upload, "composite uniforms")
           .value();
   VkDescriptorBufferInfo ub{uniforms_.handle(), 0, sizeof(CompositeUniforms)};
   VkDescriptorBufferInfo vb{views, 0, sizeof(ViewsUniforms)};
@@ -49,6 +53,7 @@ CompositePass::CompositePass(const Device& device, MemoryAllocator& allocator, V
     x.descriptorCount = 1;
     x.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
   }
+  w[0].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
   w[0].dstBinding = 2;
   w[0].pBufferInfo = &ub;
   w[1].dstBinding = 4;

@@ -122,9 +122,12 @@ Result<void> guardOffFile(const std::filesystem::path& path, std::uintmax_t file
         return bad(n, "expected the OFF keyword");
       if (w.size() > 1 && w[1] == "BINARY")
         return bad(n, "binary OFF is not supported (write PLY or OBJ)");
+      // OpenMesh reads the counts from the lines after the keyword's and
+      // ignores the rest of that line (found by fuzz_mesh_file: "OFF 0 0"
+      // and a face of 4294967295 corners after it).
+      if (w.size() > 1) return bad(n, "the counts must follow the OFF keyword on a line of their own");
       stage = 1;
-      w.erase(w.begin());
-      if (w.empty()) continue;
+      continue;
     }
     if (stage == 1) {
       if (w.size() < 2 || !wholeNumber(w[0], fileSize, vertices) ||

@@ -21,8 +21,8 @@ Result<void> guardPlyHeader(const std::filesystem::path& path, std::uintmax_t fi
 
 // An OFF file before OpenMesh's reader, which takes a face's corner count
 // as it stands (4294967295: 4e9 vertex handles pushed, memory runs out):
-// the header keyword (binary OFF is refused), the counts (each at most the
-// file's size), then the vertex lines, then each face line's count n must
+// the header keyword alone on its line (binary OFF is refused), the counts
+// on a later line (each at most the file's size), then the vertex lines, then each face line's count n must
 // be 3 .. the numbers on its line after n.
 Result<void> guardOffFile(const std::filesystem::path& path, std::uintmax_t fileSize);
 

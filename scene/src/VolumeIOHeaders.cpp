@@ -319,8 +319,14 @@ Result<void> guardMetaHeader(const std::filesystem::path& path, const std::strin
   }
   const std::vector<std::string> data = words(dataFile->value);
   if (data.empty()) return notMeta(where, "ElementDataFile names no data");
-  if (lower(data[0]) == "local") return {};
+  // LOCAL alone: MetaIO takes "LOCAL %03d 8 2 ..." for a slice pattern
+  // (and divides by its step: a division by zero, found by fuzz_volume_file).
+  if (lower(data[0]) == "local") {
+    if (data.size() != 1) return notMeta(where, "ElementDataFile LOCAL takes nothing after it");
+    return {};
+  }
   if (data[0] == "LIST") {
+    if (data.size() > 2) return notMeta(where, "ElementDataFile LIST takes at most a dimension");
     // The file names follow the header, one per line.
     std::size_t pos = end, files = 0;
     while (pos < text.size()) {

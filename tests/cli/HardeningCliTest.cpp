@@ -150,6 +150,11 @@ TEST_F(Hardening, MetaImageHeadersAreCheckedBeforeMetaIo) {
                       head + "ElementType = MET_UCHAR\nElementDataFile = v.r%dw 1 " +
                           std::string(4, '\0') + "2  8 8 2\nEle = v.r%dw 1 2 11\n",
                       "the header holds a control byte (0)");
+  // MetaIO read "LOCAL %03d=8 2 ..." as a slice pattern and divided by its
+  // step (SIGFPE; found by fuzz_volume_file).
+  expectVolumeRefused("local.mha", head + "ElementType = MET_UCHAR\nElementDataFile = LOCAL "
+                                          "%03d=8 2 = =>?\n" + data,
+                      "ElementDataFile LOCAL takes nothing after it");
   write("s1.raw", std::string(16, '\0'));
   expectVolumeRefused("gap.mhd", head + "ElementType = MET_UCHAR\nElementDataFile = s%d.raw 1 4 "
                                         "1\n",
@@ -175,6 +180,11 @@ TEST_F(Hardening, MeshHeadersAreCheckedBeforeOpenMesh) {
   expectMeshRefused("count.ply", damaged("vertex 3", "vertex 99999999999"),
                     "COUNT at most the file's");
   expectMeshRefused("noxyz.ply", damaged("float z", "float w"), "lacks x, y or z");
+  // OpenMesh reads an OFF's counts from the line after the keyword: "OFF 0 0"
+  // made it take a face line for the counts and 4294967295 corners (found by
+  // fuzz_mesh_file).
+  expectMeshRefused("counts.off", "OFF  0 0\n0 33 0\n4294967295 0 0\n0 ",
+                    "the counts must follow the OFF keyword on a line of their own");
   expectMeshRefused("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 3 0\nf 1 2 3\n",
                     "line 2: a vertex that is not three finite numbers");
 }

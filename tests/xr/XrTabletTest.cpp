@@ -435,15 +435,14 @@ namespace {
 // back), for THINVOL_SOAK_SECONDS (default 30; docs/reliability.md records
 // a 20-minute run). Resident memory, sampled after each cycle, stays within
 // ±5 % of its value at the end of the first third; the run ends cleanly
-// with no validation message. Without the world-in-miniature: with it, RSS
-// grows by ~1.5 MB per rendered frame on lavapipe (an open defect, see
-// docs/reliability.md), which THINVOL_SOAK_MINIATURE=1 shows.
+// with no validation message. With the world-in-miniature (the default):
+// its composite once grew RSS by ~1.5 MB per frame on lavapipe (a shader
+// variant per frame, see CompositePass.cpp).
 TEST_F(XrTablet, SoakOfStrokesUndoAndGrabsHoldsMemoryFlat) {
   SKIP_WITHOUT_MONADO();
   double seconds = 30.0;
   if (const char* e = std::getenv("THINVOL_SOAK_SECONDS")) seconds = std::max(10.0, std::atof(e));
-  const bool miniature = std::getenv("THINVOL_SOAK_MINIATURE") != nullptr;
-  TabletRun run(dir, miniature ? std::vector<std::string>{} : std::vector<std::string>{"--no-miniature"});
+  TabletRun run(dir);
   ASSERT_TRUE(run.spawned());
   ASSERT_TRUE(run.started(120)) << run.err();
   const RemotePose panel = [] {
