@@ -284,6 +284,25 @@ Result<void> guardMetaHeader(const std::filesystem::path& path, const std::strin
       return notMeta(where, "the header holds a control byte (" + std::to_string(int(c)) +
                                 ") at byte " + std::to_string(i));
   }
+  // MetaIO matches keys case-sensitively: a line it would not take for one
+  // of these (e.g. "ElementDaTaFile") must not be taken for it here either
+  // (found by fuzz_volume_file: MetaIO read on to a later pattern line and
+  // divided by zero).
+  for (const char* key : {"NDims", "DimSize", "ElementType", "ElementNumberOfChannels",
+                          "ElementDataFile", "CompressedData", "CompressedDataSize"}) {
+    std::size_t pos = 0;
+    while (pos < std::min(end, text.size())) {
+      std::size_t nl = text.find('\n', pos);
+      if (nl == std::string::npos) nl = text.size();
+      const std::string line = trim(std::string_view(text).substr(pos, nl - pos));
+      pos = nl + 1;
+      const std::size_t eq = line.find('=');
+      if (eq == std::string::npos) continue;
+      const std::string k = trim(std::string_view(line).substr(0, eq));
+      if (lower(k) == lower(key) && k != key)
+        return notMeta(where, "the key '" + k + "' must be spelled " + key);
+    }
+  }
   // MetaIO keeps the data file's name in a fixed buffer.
   if (dataFile->value.size() > 254)
     return notMeta(where, "ElementDataFile is longer than 254 characters");

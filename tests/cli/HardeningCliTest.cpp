@@ -155,6 +155,12 @@ TEST_F(Hardening, MetaImageHeadersAreCheckedBeforeMetaIo) {
   expectVolumeRefused("local.mha", head + "ElementType = MET_UCHAR\nElementDataFile = LOCAL "
                                           "%03d=8 2 = =>?\n" + data,
                       "ElementDataFile LOCAL takes nothing after it");
+  // MetaIO matches keys case-sensitively: it skipped "ElementDaTaFile", read
+  // on to the pattern line below and divided by its zero step (SIGFPE; found
+  // by fuzz_volume_file).
+  expectVolumeRefused("case.mha", head + "ElementType = MET_UCHAR\nElementDaTaFile = LOCAL\n"
+                                         "ElementDataFile = v.r%d 2 1 0\n" + data,
+                      "the key 'ElementDaTaFile' must be spelled ElementDataFile");
   write("s1.raw", std::string(16, '\0'));
   expectVolumeRefused("gap.mhd", head + "ElementType = MET_UCHAR\nElementDataFile = s%d.raw 1 4 "
                                         "1\n",
