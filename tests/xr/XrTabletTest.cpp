@@ -429,8 +429,9 @@ TEST_F(XrTablet, SelectModeDragSelectsTheRectangleOnThePanel) {
 namespace thinvol::test {
 namespace {
 
-// A soak of the interactions a user repeats: a stroke (the trigger held
-// 0.6 s with the right hand aimed at the panel), its undo (the tablet's
+// A soak of the interactions a user repeats: a stroke (the trigger held,
+// with the right hand aimed at the panel, until the app paints and 0.3 s
+// more), its undo (the tablet's
 // "undo" button, 18th row: (26, 378)), a grab (squeeze, 3 cm there and
 // back), for THINVOL_SOAK_SECONDS (default 30; docs/reliability.md records
 // a 20-minute run). Resident memory, sampled after each cycle, stays within
@@ -459,10 +460,13 @@ TEST_F(XrTablet, SoakOfStrokesUndoAndGrabsHoldsMemoryFlat) {
     ++cycles;
     run.edit([&](RemoteController& r) { r.pose = panel; });
     TabletRun::sleepS(0.2);
+    // Held until the app says it paints (a loaded machine may stall a
+    // frame for longer than a fixed hold), then a little more.
     run.trigger(true);
-    TabletRun::sleepS(0.6);
+    ok = run.waitForCount("xr: painting", cycles, 30);
+    TabletRun::sleepS(0.3);
     run.trigger(false);
-    ok = run.waitForCount("xr: stroke ", cycles, 30) &&
+    ok = ok && run.waitForCount("xr: stroke ", cycles, 30) &&
          run.click(26, 378, "") && run.waitForCount("xr: tablet undo", cycles, 30);
     if (!ok) break;
     run.edit([&](RemoteController& r) {
