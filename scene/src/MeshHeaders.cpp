@@ -192,6 +192,12 @@ ObjVertexLines scanObjVertexLines(const std::filesystem::path& path) {
   while (std::getline(in, line)) {
     ++n;
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!out.firstControl)
+      for (char ch : line)
+        if (static_cast<unsigned char>(ch) < 0x20 && ch != '\t') {
+          out.firstControl = n;
+          break;
+        }
     std::size_t a = line.find_first_not_of(" \t");
     const bool keyword = a != std::string::npos && a + 1 < line.size() &&
                          (line[a + 1] == ' ' || line[a + 1] == '\t');

@@ -36,6 +36,9 @@ struct ObjVertexLines {
   std::uint64_t count = 0;
   std::optional<std::uint64_t> firstBadLine;  // 1-based: a vertex line
   std::optional<std::uint64_t> firstBadFace;  // 1-based: a face line
+  // 1-based: a line holding a control byte other than tab and CR (OpenMesh
+  // splits at any whitespace, \v and \f too: "f\v..." is a face to it).
+  std::optional<std::uint64_t> firstControl;
 };
 ObjVertexLines scanObjVertexLines(const std::filesystem::path& path);
 

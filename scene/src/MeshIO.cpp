@@ -345,6 +345,9 @@ Result<RawMesh> readMesh(const std::filesystem::path& path, bool wantUV) {
   std::optional<detail::ObjVertexLines> objLines;
   if (*format == MeshFormat::Obj) {
     objLines = detail::scanObjVertexLines(path);
+    if (objLines->firstControl)
+      return badInput(where, "line " + std::to_string(*objLines->firstControl) +
+                                 ": a control byte; an OBJ file is text");
     if (objLines->firstBadFace)
       return badInput(where, "line " + std::to_string(*objLines->firstBadFace) +
                                  ": a face that is not three or more corners v, v/t, v//n or "

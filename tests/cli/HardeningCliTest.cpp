@@ -191,6 +191,10 @@ TEST_F(Hardening, MeshHeadersAreCheckedBeforeOpenMesh) {
   // fuzz_mesh_file).
   expectMeshRefused("counts.off", "OFF  0 0\n0 33 0\n4294967295 0 0\n0 ",
                     "the counts must follow the OFF keyword on a line of their own");
+  // "f\v..." is a face to OpenMesh (it splits at any whitespace), whose
+  // corners it then asserted on (abort; found by fuzz_mesh_file).
+  expectMeshRefused("vt.obj", "v 0 0 0\nv 3 0 0\nv 0 3 0\nf\v/1 2 3\n",
+                    "line 4: a control byte; an OBJ file is text");
   expectMeshRefused("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 3 0\nf 1 2 3\n",
                     "line 2: a vertex that is not three finite numbers");
 }
