@@ -346,8 +346,8 @@ Result<RawMesh> readMesh(const std::filesystem::path& path, bool wantUV) {
   if (*format == MeshFormat::Obj) {
     objLines = detail::scanObjVertexLines(path);
     if (objLines->firstControl)
-      return badInput(where, "line " + std::to_string(*objLines->firstControl) +
-                                 ": a control byte; an OBJ file is text");
+      return badInput(where, notReadable + ": line " + std::to_string(*objLines->firstControl) +
+                                 ": a control byte (an OBJ file is text)");
     if (objLines->firstBadFace)
       return badInput(where, "line " + std::to_string(*objLines->firstBadFace) +
                                  ": a face that is not three or more corners v, v/t, v//n or "

@@ -194,7 +194,7 @@ TEST_F(Hardening, MeshHeadersAreCheckedBeforeOpenMesh) {
   // "f\v..." is a face to OpenMesh (it splits at any whitespace), whose
   // corners it then asserted on (abort; found by fuzz_mesh_file).
   expectMeshRefused("vt.obj", "v 0 0 0\nv 3 0 0\nv 0 3 0\nf\v/1 2 3\n",
-                    "line 4: a control byte; an OBJ file is text");
+                    "line 4: a control byte (an OBJ file is text)");
   expectMeshRefused("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 3 0\nf 1 2 3\n",
                     "line 2: a vertex that is not three finite numbers");
 }
