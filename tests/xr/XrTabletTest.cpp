@@ -479,6 +479,11 @@ TEST_F(XrTablet, SoakOfStrokesUndoAndGrabsHoldsMemoryFlat) {
       run.edit([&](RemoteController& r) { r.pose.position.x = panel.position.x + d; });
       TabletRun::sleepS(0.02);
     }
+    // The hand back where it started for a few frames before the release:
+    // the panel keeps the pose of the last grabbed frame, so a release seen
+    // with the hand still out would move it a little every cycle (after
+    // ~36 cycles the brush no longer met the sheet).
+    TabletRun::sleepS(0.3);
     run.edit([](RemoteController& r) { r.squeeze = 0.0f; });
     ok = ok && run.waitForCount("xr: grab released", cycles, 30);
     samples.emplace_back(elapsed(), run.rss());
