@@ -136,13 +136,30 @@ Result<void> guardOffFile(const std::filesystem::path& path, std::uintmax_t file
       stage = vertices > 0 ? 2 : 3;
       continue;
     }
+    // OpenMesh reads the numbers as a stream, not by line: a vertex line of
+    // fewer than three numbers shifts every later one (found by
+    // fuzz_mesh_file: a face count of 4294967295 came out of such a shift).
     if (stage == 2) {
+      for (int i = 0; i < 3; ++i) {
+        char* end = nullptr;
+        const double x = i < int(w.size()) ? std::strtod(w[std::size_t(i)].c_str(), &end) : 0.0;
+        if (i >= int(w.size()) || end != w[std::size_t(i)].c_str() + w[std::size_t(i)].size() ||
+            !std::isfinite(x))
+          return bad(n, "a vertex line that does not start with three finite numbers");
+      }
       if (++seenV == vertices) stage = 3;
       continue;
     }
     std::uint64_t corners = 0;
     if (!wholeNumber(w[0], fileSize, corners) || corners < 3 || corners > w.size() - 1)
       return bad(n, "a face whose corner count is not 3 .. the numbers after it on its line");
+    // Indices as whole numbers (their range is checked on what OpenMesh
+    // delivers, naming the face).
+    for (std::size_t i = 1; i <= corners; ++i) {
+      std::uint64_t index = 0;
+      if (!wholeNumber(w[i], 0x7fffffffu, index))
+        return bad(n, "a face corner that is not a whole number");
+    }
     ++seenF;
   }
   if (stage < 3 || seenF < faces)

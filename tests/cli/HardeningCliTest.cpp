@@ -195,6 +195,12 @@ TEST_F(Hardening, MeshHeadersAreCheckedBeforeOpenMesh) {
   // corners it then asserted on (abort; found by fuzz_mesh_file).
   expectMeshRefused("vt.obj", "v 0 0 0\nv 3 0 0\nv 0 3 0\nf\v/1 2 3\n",
                     "line 4: a control byte (an OBJ file is text)");
+  // OpenMesh reads an OFF's numbers as a stream: a short vertex line shifted
+  // every later number until a face count of 4294967295 (OOM; found by
+  // fuzz_mesh_file).
+  expectMeshRefused("short.off", "OFF\n4 2 0\n00\n33\n0 00   usemtl0`\n3 3 1\n3 0 1 2\n3 1 3 "
+                                 "uuuuuuu/uu0\n04294967295\n",
+                    "line 3: a vertex line that does not start with three finite numbers");
   expectMeshRefused("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 3 0\nf 1 2 3\n",
                     "line 2: a vertex that is not three finite numbers");
 }
