@@ -291,6 +291,7 @@ Result<void> guardMetaHeader(const std::filesystem::path& path, const std::strin
   for (const char* key : {"NDims", "DimSize", "ElementType", "ElementNumberOfChannels",
                           "ElementDataFile", "CompressedData", "CompressedDataSize"}) {
     std::size_t pos = 0;
+    int seen = 0;
     while (pos < std::min(end, text.size())) {
       std::size_t nl = text.find('\n', pos);
       if (nl == std::string::npos) nl = text.size();
@@ -301,6 +302,9 @@ Result<void> guardMetaHeader(const std::filesystem::path& path, const std::strin
       const std::string k = trim(std::string_view(line).substr(0, eq));
       if (lower(k) == lower(key) && k != key)
         return notMeta(where, "the key '" + k + "' must be spelled " + key);
+      // MetaIO takes the last of a repeated key, the checks here the first
+      // (found by fuzz_volume_file: a second "NDims = 399999999999" hung it).
+      if (k == key && ++seen > 1) return notMeta(where, std::string(key) + " is given twice");
     }
   }
   // MetaIO keeps the data file's name in a fixed buffer.

@@ -161,6 +161,11 @@ TEST_F(Hardening, MetaImageHeadersAreCheckedBeforeMetaIo) {
   expectVolumeRefused("case.mha", head + "ElementType = MET_UCHAR\nElementDaTaFile = LOCAL\n"
                                          "ElementDataFile = v.r%d 2 1 0\n" + data,
                       "the key 'ElementDaTaFile' must be spelled ElementDataFile");
+  // MetaIO takes the last of a repeated key: a second NDims hung it (found
+  // by fuzz_volume_file).
+  expectVolumeRefused("twice.mha", head + "NDims = 399999999999\nElementType = MET_UCHAR\n"
+                                          "ElementDataFile = LOCAL\n" + data,
+                      "NDims is given twice");
   write("s1.raw", std::string(16, '\0'));
   expectVolumeRefused("gap.mhd", head + "ElementType = MET_UCHAR\nElementDataFile = s%d.raw 1 4 "
                                         "1\n",
