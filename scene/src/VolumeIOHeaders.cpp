@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <iterator>
 #include <limits>
 #include <set>
 #include <string>
@@ -288,10 +289,12 @@ Result<void> guardMetaHeader(const std::filesystem::path& path, const std::strin
   // of these (e.g. "ElementDaTaFile") must not be taken for it here either
   // (found by fuzz_volume_file: MetaIO read on to a later pattern line and
   // divided by zero).
-  for (const char* key : {"NDims", "DimSize", "ElementType", "ElementNumberOfChannels",
-                          "ElementDataFile", "CompressedData", "CompressedDataSize"}) {
+  {
+    static const char* const kKeys[] = {"NDims",           "DimSize",        "ElementType",
+                                        "ElementNumberOfChannels", "ElementDataFile",
+                                        "CompressedData",  "CompressedDataSize"};
+    int seen[std::size(kKeys)] = {};
     std::size_t pos = 0;
-    int seen = 0;
     while (pos < std::min(end, text.size())) {
       std::size_t nl = text.find('\n', pos);
       if (nl == std::string::npos) nl = text.size();
@@ -300,11 +303,16 @@ Result<void> guardMetaHeader(const std::filesystem::path& path, const std::strin
       const std::size_t eq = line.find('=');
       if (eq == std::string::npos) continue;
       const std::string k = trim(std::string_view(line).substr(0, eq));
-      if (lower(k) == lower(key) && k != key)
-        return notMeta(where, "the key '" + k + "' must be spelled " + key);
-      // MetaIO takes the last of a repeated key, the checks here the first
-      // (found by fuzz_volume_file: a second "NDims = 399999999999" hung it).
-      if (k == key && ++seen > 1) return notMeta(where, std::string(key) + " is given twice");
+      const std::string lk = lower(k);
+      for (std::size_t i = 0; i < std::size(kKeys); ++i) {
+        if (lk != lower(kKeys[i])) continue;
+        if (k != kKeys[i])
+          return notMeta(where, "the key '" + k + "' must be spelled " + kKeys[i]);
+        // MetaIO takes the last of a repeated key, the checks here the
+        // first (found by fuzz_volume_file: a second "NDims =
+        // 399999999999" hung it).
+        if (++seen[i] > 1) return notMeta(where, std::string(kKeys[i]) + " is given twice");
+      }
     }
   }
   // MetaIO keeps the data file's name in a fixed buffer.
