@@ -9,7 +9,7 @@
 #
 # TARGET: fuzz_zarr_metadata, fuzz_zarr_chunk, fuzz_zarr_store,
 # fuzz_mapped_raw, fuzz_tiff_stack, fuzz_volume_file, fuzz_mesh_file,
-# fuzz_session, fuzz_toml. The seeds in tests/fuzz/corpus/TARGET
+# fuzz_session, fuzz_toml, fuzz_dicom_folder. The seeds in tests/fuzz/corpus/TARGET
 # are read, never written: the inputs the run adds go to
 # build/fuzz/corpus/TARGET (kept between runs), crashes, hangs (10 s) and
 # inputs over 2 GiB of memory to build/fuzz/artifacts/ (reproduce one with
@@ -19,7 +19,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=$root/build/fuzz
 targets="fuzz_zarr_metadata fuzz_zarr_chunk fuzz_zarr_store fuzz_mapped_raw fuzz_tiff_stack"
-targets="$targets fuzz_volume_file fuzz_mesh_file fuzz_session fuzz_toml"
+targets="$targets fuzz_volume_file fuzz_mesh_file fuzz_session fuzz_toml fuzz_dicom_folder"
 
 if [ "${1:-}" = list ]; then
   echo "$targets" | tr ' ' '\n'
@@ -47,6 +47,7 @@ case $target in
   fuzz_mesh_file) dict=mesh_file.dict ;;
   fuzz_session) dict=session.dict ;;
   fuzz_toml) dict=toml.dict ;;
+  fuzz_dicom_folder) dict=dicom.dict ;;
 esac
 
 if [ ! -f "$build/build.ninja" ]; then

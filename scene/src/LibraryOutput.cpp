@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "scene/ReaderCrash.hpp"
+
 namespace thinvol::detail {
 
 LibraryOutput::LibraryOutput() {
@@ -22,6 +24,8 @@ LibraryOutput::LibraryOutput() {
       savedFd_ = -1;
     }
   }
+  // A crash inside the library still reaches the user (ReaderCrash.hpp).
+  if (savedFd_ >= 0) setUserStderr(savedFd_);
   active_ = true;
 }
 
@@ -37,6 +41,7 @@ void LibraryOutput::restore() {
   std::cout.rdbuf(oldOut_);
   std::fflush(stderr);
   if (savedFd_ >= 0) {
+    setUserStderr(-1);
     ::dup2(savedFd_, 2);
     ::close(savedFd_);
     savedFd_ = -1;

@@ -24,6 +24,7 @@
 #include "MeshHeaders.hpp"
 #include "scene/AtomicFile.hpp"
 #include "scene/Mesh.hpp"
+#include "scene/ReaderCrash.hpp"
 
 namespace thinvol {
 
@@ -330,6 +331,7 @@ Result<void> perVertexUV(const RecordingImporter& om, const OMIO::Options& read,
 // and its PLY reader narrows double properties), so they are exact to about
 // 1e-7 relative.
 Result<RawMesh> readMesh(const std::filesystem::path& path, bool wantUV) {
+  ReadingFile reading(path.string());
   const std::string where = path.string();
   TV_TRY(checkReadableFile(path));
   const std::optional<MeshFormat> format = formatOf(path);

@@ -30,6 +30,7 @@
 #include <itkTIFFImageIO.h>
 
 #include "LibraryOutput.hpp"
+#include "scene/ReaderCrash.hpp"
 #include "SourceFactories.hpp"
 #include "VolumeIOInternal.hpp"
 #include "scene/VolumeIO.hpp"
@@ -166,41 +167,44 @@ Result<void> checkGzipLength(const std::filesystem::path& dataPath, std::uint64_
 }
 
 
-// NRRD: the data is attached after the blank line or in the file "data file"
-// names; "encoding" says whether it is compressed.
+// NRRD: the data is attached after the blank line or in the files "data
+// file" names (guardNrrdHeader found them); "encoding" says whether it is
+// compressed.
 Result<void> checkNrrdData(const std::filesystem::path& path, const std::string& where,
-                           const ImageInfo& info) {
-  std::string text = readPrefix(path, kHeaderScanLimit);
-  std::size_t headerEnd = 0;
-  std::vector<HeaderLine> lines = headerLines(text, ':', &headerEnd);
+                           const ImageInfo& info, const NrrdFields& header) {
+  const std::vector<HeaderLine>& lines = header.lines;
   const HeaderLine* enc = findField(lines, {"encoding"});
   std::string encoding = enc ? lower(enc->value) : "raw";
-  const HeaderLine* dataFile = findField(lines, {"data file", "datafile"});
   const HeaderLine* skipField = findField(lines, {"byte skip", "byteskip"});
   long long byteSkip = skipField ? std::atoll(skipField->value.c_str()) : 0;
-
+  const bool compressed = encoding == "gzip" || encoding == "gz" || encoding == "bzip2" ||
+                          encoding == "bz2";
+  if (header.listed) {
+    // LIST and "fmt min max step" spread the data over several files:
+    // together they hold at least the raw data (or a compressed stream of
+    // it) after each one's byte skip.
+    std::uint64_t available = totalFileBytes(header.dataFiles);
+    const std::uint64_t skips =
+        byteSkip > 0 && !compressed ? std::uint64_t(byteSkip) * header.dataFiles.size() : 0;
+    available = available > skips ? available - skips : 0;
+    if (compressed) return checkCompressed(where, info.fileBytes, available);
+    return checkUncompressed(where, info.fileBytes, available);
+  }
   std::filesystem::path dataPath = path;
   std::uint64_t offset = 0;
-  if (dataFile) {
-    // "LIST" and "fmt min max step" spread the data over several files;
-    // those keep only the memory-budget check.
-    if (dataFile->value == "LIST" || dataFile->value.find_first_of(" \t") != std::string::npos)
-      return {};
-    dataPath = besideHeader(path, dataFile->value);
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(dataPath, ec))
-      return badInput(where, "data file '" + dataFile->value + "' named by the header is missing");
+  if (!header.dataFiles.empty()) {
+    dataPath = header.dataFiles.front();
   } else {
-    if (headerEnd == std::string::npos) {
+    if (header.headerEnd == std::string::npos) {
       // No end of header within the whole file: there is no data at all.
-      if (text.size() < kHeaderScanLimit) return checkUncompressed(where, info.fileBytes, 0);
+      if (header.text.size() < kHeaderScanLimit)
+        return checkUncompressed(where, info.fileBytes, 0);
       return {};  // a header longer than 1 MiB: leave it to the budget check
     }
-    offset = headerEnd;
+    offset = header.headerEnd;
   }
   std::uint64_t size = fileSize(dataPath);
-  bool gzip = encoding == "gzip" || encoding == "gz" || encoding == "bzip2" || encoding == "bz2";
-  std::uint64_t skip = byteSkip > 0 && !gzip ? std::uint64_t(byteSkip) : 0;
+  std::uint64_t skip = byteSkip > 0 && !compressed ? std::uint64_t(byteSkip) : 0;
   std::uint64_t available = size > offset + skip ? size - offset - skip : 0;
   if (encoding == "gzip" || encoding == "gz") {
     TV_TRY(checkCompressed(where, info.fileBytes, available));
@@ -225,7 +229,8 @@ Result<void> checkNrrdData(const std::filesystem::path& path, const std::string&
 // attached data starts and how large the compressed stream claims to be
 // (MetaIO allocates that claim before reading).
 Result<void> checkMetaData(const std::filesystem::path& path, const std::string& where,
-                           const ImageInfo& info, itk::MetaImageIO& io) {
+                           const ImageInfo& info, itk::MetaImageIO& io,
+                           const std::vector<std::filesystem::path>& dataFiles) {
   MetaImage* meta = io.GetMetaImagePointer();
   if (!meta) return {};
   std::string text = readPrefix(path, kHeaderScanLimit);
@@ -240,8 +245,13 @@ Result<void> checkMetaData(const std::filesystem::path& path, const std::string&
     offset = dataLine->end;
   } else {
     if (dataName.rfind("LIST", 0) == 0 || dataName.find('%') != std::string::npos ||
-        dataName.find_first_of(" \t") != std::string::npos)
-      return {};
+        dataName.find_first_of(" \t") != std::string::npos) {
+      // Slices in several files (guardMetaHeader found them): together
+      // they hold at least the data.
+      const std::uint64_t available = totalFileBytes(dataFiles);
+      if (meta->CompressedData()) return checkCompressed(where, info.fileBytes, available);
+      return checkUncompressed(where, meta->BinaryData() ? info.fileBytes : info.voxels, available);
+    }
     dataPath = besideHeader(path, dataName);
     std::error_code ec;
     if (!std::filesystem::is_regular_file(dataPath, ec))
@@ -371,7 +381,18 @@ Result<Volume> loadFile(const std::filesystem::path& path, const VolumeLoadOptio
     auto nifti = guardNiftiHeader(where, niftiHeaderBytes(path));
     if (!nifti) return nifti.error();
   }
-  if (format == Format::Meta) TV_TRY(guardMetaHeader(path, where));
+  NrrdFields nrrd;
+  std::vector<std::filesystem::path> metaFiles;
+  if (format == Format::Nrrd) {
+    auto fields = guardNrrdHeader(path, where);
+    if (!fields) return fields.error();
+    nrrd = std::move(*fields);
+  }
+  if (format == Format::Meta) {
+    auto files = guardMetaHeader(path, where);
+    if (!files) return files.error();
+    metaFiles = std::move(*files);
+  }
   if (!io->CanReadFile(where.c_str()))
     return badInput(where, std::string("not a readable ") + kind + " file (header not recognized)");
   io->SetFileName(where);
@@ -400,10 +421,10 @@ Result<Volume> loadFile(const std::filesystem::path& path, const VolumeLoadOptio
   std::uint64_t extra = info.needsConversion ? info.fileBytes : 0;
   switch (format) {
     case Format::Nrrd:
-      TV_TRY(checkNrrdData(path, where, info));
+      TV_TRY(checkNrrdData(path, where, info, nrrd));
       break;
     case Format::Meta:
-      TV_TRY(checkMetaData(path, where, info, static_cast<itk::MetaImageIO&>(*io)));
+      TV_TRY(checkMetaData(path, where, info, static_cast<itk::MetaImageIO&>(*io), metaFiles));
       break;
     case Format::Nifti:
       TV_TRY(checkNiftiData(path, where, info));
@@ -473,6 +494,7 @@ Result<Volume> loadZarrLevel(const std::string& where, const VolumeLoadOptions& 
 
 Result<Volume> loadVolume(const std::filesystem::path& path, const VolumeLoadOptions& options) {
   const std::string where = path.string();
+  ReadingFile reading(where);
   try {
     if (!options.raw && source::looksLikeZarr(where)) return loadZarrLevel(where, options);
     registerItkFactories();

@@ -224,51 +224,8 @@ Result<NiftiLayout> guardNiftiHeader(const std::string& where, const std::string
   return layout;
 }
 
-namespace {
-
-std::vector<std::string> words(const std::string& s) {
-  std::vector<std::string> w;
-  std::size_t pos = 0;
-  while (pos < s.size()) {
-    const std::size_t a = s.find_first_not_of(" \t", pos);
-    if (a == std::string::npos) break;
-    std::size_t b = s.find_first_of(" \t", a);
-    if (b == std::string::npos) b = s.size();
-    w.push_back(s.substr(a, b - a));
-    pos = b;
-  }
-  return w;
-}
-
-Result<void> dataFileExists(const std::filesystem::path& header, const std::string& where,
-                            const std::string& name, const char* what) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(besideHeader(header, name), ec))
-    return badInput(where, std::string(what) + " '" + name + "' named by the header is missing");
-  return {};
-}
-
-// MetaIO builds the slice names of "name%03d.raw first last step" with
-// sprintf and the header's pattern: one integer conversion and no other.
-bool onePatternConversion(const std::string& pattern) {
-  int conversions = 0;
-  for (std::size_t i = 0; i < pattern.size(); ++i) {
-    if (pattern[i] != '%') continue;
-    std::size_t j = i + 1;
-    while (j < pattern.size() && (std::isdigit(static_cast<unsigned char>(pattern[j])) ||
-                                  pattern[j] == '0'))
-      ++j;
-    if (j >= pattern.size() || (pattern[j] != 'd' && pattern[j] != 'i')) return false;
-    if (j - i > 4) return false;  // a width over 99
-    ++conversions;
-    i = j;
-  }
-  return conversions == 1;
-}
-
-}  // namespace
-
-Result<void> guardMetaHeader(const std::filesystem::path& path, const std::string& where) {
+Result<std::vector<std::filesystem::path>> guardMetaHeader(const std::filesystem::path& path,
+                                                           const std::string& where) {
   const std::string text = readPrefix(path, kHeaderScanLimit);
   std::size_t end = std::string::npos;
   const std::vector<HeaderLine> lines = headerLines(text, '=', &end, "elementdatafile");
@@ -354,51 +311,14 @@ Result<void> guardMetaHeader(const std::filesystem::path& path, const std::strin
   // (and divides by its step: a division by zero, found by fuzz_volume_file).
   if (lower(data[0]) == "local") {
     if (data.size() != 1) return notMeta(where, "ElementDataFile LOCAL takes nothing after it");
-    return {};
+    return std::vector<std::filesystem::path>{};
   }
-  if (data[0] == "LIST") {
-    if (data.size() > 2) return notMeta(where, "ElementDataFile LIST takes at most a dimension");
-    // The file names follow the header, one per line.
-    std::size_t pos = end, files = 0;
-    while (pos < text.size()) {
-      std::size_t nl = text.find('\n', pos);
-      if (nl == std::string::npos) nl = text.size();
-      const std::string name = trim(std::string_view(text).substr(pos, nl - pos));
-      pos = nl + 1;
-      if (name.empty()) continue;
-      if (++files > voxels) return notMeta(where, "ElementDataFile LIST names more files than voxels");
-      TV_TRY(dataFileExists(path, where, name, "data file"));
-    }
-    if (files == 0) return notMeta(where, "ElementDataFile LIST names no files");
-    return {};
-  }
-  if (data[0].find('%') != std::string::npos) {
-    if (data.size() < 4 || !onePatternConversion(data[0]))
-      return notMeta(where, "ElementDataFile pattern '" + dataFile->value +
-                                 "': expected NAME%d FIRST LAST STEP with one %d");
-    // Whole integers of a few digits each (a slice index).
-    long long v[3] = {0, 0, 0};
-    bool numbers = true;
-    for (int i = 0; i < 3; ++i) {
-      const std::string& t = data[std::size_t(i) + 1];
-      char* end = nullptr;
-      v[i] = std::strtoll(t.c_str(), &end, 10);
-      numbers = numbers && !t.empty() && t.size() <= 9 && end == t.c_str() + t.size();
-    }
-    const long long first = v[0], lastIndex = v[1], step = v[2];
-    if (!numbers || step == 0 || (lastIndex - first) / step < 0 ||
-        std::uint64_t((lastIndex - first) / step) >= last)
-      return notMeta(where, "ElementDataFile pattern '" + dataFile->value +
-                                 "': FIRST LAST STEP must name at most the last axis' " +
-                                 std::to_string(last) + " slices");
-    for (long long i = first; step > 0 ? i <= lastIndex : i >= lastIndex; i += step) {
-      char name[4096];
-      std::snprintf(name, sizeof name, data[0].c_str(), int(i));
-      TV_TRY(dataFileExists(path, where, name, "slice file"));
-    }
-    return {};
-  }
-  return dataFileExists(path, where, dataFile->value, "data file");
+  // A LIST names at most one file per voxel, a pattern at most the last
+  // axis' slices; the names of a LIST follow the header.
+  const DataFileField field{path, where, "not a readable MetaImage file: ", "ElementDataFile",
+                            dataFile->value, text, end, text.size(),
+                            data[0] == "LIST" ? voxels : last};
+  return namedDataFiles(field);
 }
 
 }  // namespace thinvol::volio

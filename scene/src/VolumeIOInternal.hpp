@@ -143,10 +143,43 @@ Result<NiftiLayout> guardNiftiHeader(const std::string& where, const std::string
 // 1 MiB, NDims is 1..16 (MetaIO loops over a huge one), DimSize has NDims
 // sizes, ElementType is a scalar MET_ type and present (MetaIO overflows a
 // buffer without it), ElementNumberOfChannels is bounded, and the data
-// files it names exist: one file, a LIST (at most one name per voxel) or a
-// NAME%d FIRST LAST STEP pattern with exactly one integer conversion
-// (MetaIO formats it with sprintf) naming at most the last axis' slices.
-Result<void> guardMetaHeader(const std::filesystem::path& path, const std::string& where);
+// files it names exist (namedDataFiles): one file, a LIST (at most one name
+// per voxel) or a pattern naming at most the last axis' slices.
+// Returns the data files (none for LOCAL).
+Result<std::vector<std::filesystem::path>> guardMetaHeader(const std::filesystem::path& path,
+                                                           const std::string& where);
+
+// The data files a header's field names (VolumeIODataFiles.cpp): one file,
+// "LIST" with the names on the lines [listBegin, listEnd) of text, at most
+// maxFiles, or "NAME%d FIRST LAST STEP [DIM]" with one integer conversion
+// of at most two digits' width (MetaIO and NrrdIO sprintf it) naming at most
+// maxFiles; every file must exist beside the header. Errors read
+// "<where>: <notReadable><key> ...".
+struct DataFileField {
+  std::filesystem::path header;
+  std::string where;
+  std::string notReadable;  // "not a readable NRRD file: "
+  std::string key;          // as the format spells it
+  std::string value;
+  const std::string& text;
+  std::size_t listBegin = 0, listEnd = 0;
+  std::uint64_t maxFiles = 0;
+};
+Result<std::vector<std::filesystem::path>> namedDataFiles(const DataFileField& field);
+std::uint64_t totalFileBytes(const std::vector<std::filesystem::path>& files);
+std::vector<std::string> words(const std::string& s);
+// Before ITK reads an NRRD header: the magic, dimension 1..16, one size per
+// axis (1..2^31-1), and the data files "data file" names (namedDataFiles,
+// at most one per voxel). The header's lines come back for the size checks.
+struct NrrdFields {
+  std::string text;  // the first kHeaderScanLimit bytes
+  std::vector<HeaderLine> lines;
+  std::size_t headerEnd = std::string::npos;
+  std::uint64_t voxels = 0;  // capped at 2^62
+  std::vector<std::filesystem::path> dataFiles;  // empty: the data follows the header
+  bool listed = false;  // LIST or a pattern
+};
+Result<NrrdFields> guardNrrdHeader(const std::filesystem::path& path, const std::string& where);
 
 // A folder: a DICOM series if GDCM finds one, else a stack of 2-D TIFFs.
 Result<Volume> loadFolder(const std::filesystem::path& folder, const VolumeLoadOptions& options);

@@ -175,6 +175,43 @@ TEST_F(Hardening, MetaImageHeadersAreCheckedBeforeMetaIo) {
                       "data file 'none.raw' named by the header is missing");
 }
 
+// NrrdIO and MetaIO expand a data file pattern with sprintf and the
+// header's own format: "s%999999d.raw" overflowed NrrdIO's heap buffer
+// (SIGSEGV), "%s%n" would read and write through garbage. A LIST naming one
+// small file a thousand times allocated the whole declared volume (1 GB)
+// before NrrdIO found the data short.
+TEST_F(Hardening, NrrdHeadersAreCheckedBeforeNrrdIo) {
+  write("s1.raw", std::string(16, '\0'));
+  const std::string head = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 4 4\nencoding: raw\n";
+  expectVolumeRefused("wide.nhdr", head + "data file: s%999999d.raw 1 4 1\n",
+                      "data file pattern 's%999999d.raw 1 4 1': expected NAME%d FIRST LAST STEP "
+                      "with one %d");
+  expectVolumeRefused("format.nhdr", head + "data file: s%s%n.raw 1 4 1\n", "with one %d");
+  expectVolumeRefused("many.nhdr", head + "data file: s%d.raw 1 400000000 1\n",
+                      "FIRST LAST STEP must name at most 64 files");
+  expectVolumeRefused("gap.nhdr", head + "data file: s%d.raw 1 4 1\n",
+                      "slice file 's2.raw' named by the header is missing");
+  expectVolumeRefused("sizes.nhdr", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 4\n",
+                      "sizes has 2 numbers, dimension is 3");
+  expectVolumeRefused("dims.nhdr", "NRRD0004\ntype: uint8\ndimension: 99999999999\nsizes: 4\n",
+                      "dimension: 99999999999 must be 1 to 16");
+  const std::string thousand = [] {
+    std::string names;
+    for (int i = 0; i < 1000; ++i) names += "s1.raw\n";
+    return names;
+  }();
+  const std::string shortData =
+      "truncated: header declares 1000000000 bytes of voxel data, file holds 16000";
+  expectVolumeRefused("list.nhdr",
+                      "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 1000 1000 1000\nencoding: "
+                      "raw\ndata file: LIST\n" + thousand,
+                      shortData);
+  expectVolumeRefused("list.mhd",
+                      "ObjectType = Image\nNDims = 3\nDimSize = 1000 1000 1000\nElementType = "
+                      "MET_UCHAR\nElementDataFile = LIST\n" + thousand,
+                      shortData);
+}
+
 TEST_F(Hardening, MeshHeadersAreCheckedBeforeOpenMesh) {
   const std::string ply =
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty "

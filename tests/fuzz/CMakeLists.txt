@@ -2,7 +2,8 @@
 # with scripts/fuzz.sh TARGET SECONDS; seeds in corpus/<target>/,
 # dictionaries beside the targets.
 set(THINVOL_FUZZ_TARGETS fuzz_zarr_metadata fuzz_zarr_chunk fuzz_zarr_store fuzz_mapped_raw
-                         fuzz_tiff_stack fuzz_volume_file fuzz_mesh_file fuzz_session fuzz_toml)
+                         fuzz_tiff_stack fuzz_volume_file fuzz_mesh_file fuzz_session fuzz_toml
+                         fuzz_dicom_folder)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 foreach(target IN LISTS THINVOL_FUZZ_TARGETS)
   if(target STREQUAL fuzz_toml)
@@ -21,3 +22,7 @@ foreach(target IN LISTS THINVOL_FUZZ_TARGETS)
                                           nlohmann_json::nlohmann_json)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
+
+# The seeds of fuzz_dicom_folder, written through thinvol's own DICOM writer.
+add_executable(write_dicom_seeds write_dicom_seeds.cpp)
+target_link_libraries(write_dicom_seeds PRIVATE thinvol_scene thinvol_warnings)
