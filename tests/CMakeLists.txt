@@ -7,6 +7,7 @@ target_link_libraries(thinvol_scene_tests PRIVATE thinvol_scene thinvol_warnings
                                                   nlohmann_json::nlohmann_json)
 target_compile_definitions(thinvol_scene_tests PRIVATE
   THINVOL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  THINVOL_FUZZ_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus"
   THINVOL_EXPECTED_IMAGES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/expected_images")
 gtest_discover_tests(thinvol_scene_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "THINVOL_TEST_OUTPUT_DIR=${CMAKE_BINARY_DIR}/test-output")

@@ -29,6 +29,7 @@
 #include <itkNrrdImageIO.h>
 #include <itkTIFFImageIO.h>
 
+#include "ChildRead.hpp"
 #include "LibraryOutput.hpp"
 #include "scene/ReaderCrash.hpp"
 #include "SourceFactories.hpp"
@@ -354,7 +355,8 @@ Result<Volume> loadRaw(const std::filesystem::path& path, const RawVolumeSpec& s
   return volume;
 }
 
-Result<Volume> loadFile(const std::filesystem::path& path, const VolumeLoadOptions& options) {
+Result<Volume> loadFileInProcess(const std::filesystem::path& path,
+                                 const VolumeLoadOptions& options) {
   const std::string where = path.string();
   {
     std::ifstream probe(path, std::ios::binary);
@@ -461,6 +463,16 @@ Result<Volume> loadFile(const std::filesystem::path& path, const VolumeLoadOptio
     return badInput(where, "cannot read the TIFF voxel data (damaged or truncated): " + e);
   volume.updateStatistics();
   return volume;
+}
+
+// DICOM files (GDCM) and files whose format only the registered readers'
+// sniffing can tell (GDCM among them) are read in a bounded child process.
+Result<Volume> loadFile(const std::filesystem::path& path, const VolumeLoadOptions& options) {
+  const Format format = formatFromName(lowerFileName(path));
+  if (format != Format::Dicom && format != Format::Unknown) return loadFileInProcess(path, options);
+  return detail::readInChild(path.string(), format == Format::Dicom ? "DICOM" : "ITK",
+                             memoryBudget(options), childSeconds(options, fileSize(path)),
+                             [&] { return loadFileInProcess(path, options); });
 }
 
 }  // namespace

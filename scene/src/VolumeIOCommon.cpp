@@ -24,6 +24,7 @@
 #include <itkObject.h>
 #include <itkTIFFImageIOFactory.h>
 
+#include "ChildRead.hpp"
 #include "VolumeIOInternal.hpp"
 
 namespace thinvol {
@@ -314,9 +315,17 @@ Result<void> checkGeometry(const std::string& where, const std::array<std::uint6
   return {};
 }
 
+std::uint64_t memoryBudget(const VolumeLoadOptions& options) {
+  return options.maxMemoryBytes ? options.maxMemoryBytes : defaultMemoryBudget();
+}
+
+double childSeconds(const VolumeLoadOptions& options, std::uint64_t inputBytes) {
+  return options.readerSeconds > 0 ? options.readerSeconds : detail::childReadSeconds(inputBytes);
+}
+
 Result<void> checkBudget(const std::string& where, std::uint64_t needed,
                          const VolumeLoadOptions& options) {
-  std::uint64_t budget = options.maxMemoryBytes ? options.maxMemoryBytes : defaultMemoryBudget();
+  const std::uint64_t budget = memoryBudget(options);
   if (needed > budget)
     return badInput(where, "volume needs " + formatBytes(needed) +
                                ", more than the memory budget of " + formatBytes(budget) +

@@ -64,6 +64,10 @@ Result<void> checkGeometry(const std::string& where, const std::array<std::uint6
 Result<std::uint64_t> checkedProduct(const std::string& where, std::uint64_t a, std::uint64_t b,
                                      std::uint64_t c, std::uint64_t d);
 
+// options.maxMemoryBytes, or defaultMemoryBudget() when it is 0.
+std::uint64_t memoryBudget(const VolumeLoadOptions& options);
+// The time bound of a read in a child: options.readerSeconds or the default.
+double childSeconds(const VolumeLoadOptions& options, std::uint64_t inputBytes);
 // needed > budget: "volume needs X, more than the memory budget of Y (--max-memory)".
 Result<void> checkBudget(const std::string& where, std::uint64_t needed,
                          const VolumeLoadOptions& options);

@@ -13,6 +13,7 @@
 #include <itkMetaDataObject.h>
 #include <itkTIFFImageIO.h>
 
+#include "ChildRead.hpp"
 #include "VolumeIOInternal.hpp"
 #include "scene/AtomicFile.hpp"
 #include "scene/VolumeIO.hpp"
@@ -187,8 +188,20 @@ namespace volio {
 
 Result<Volume> loadFolder(const std::filesystem::path& folder, const VolumeLoadOptions& options) {
   const std::string where = folder.string();
-  std::vector<std::string> dicom = dicomSeriesFiles(where);
-  if (!dicom.empty()) return loadSlices(where, dicom, SliceKind::Dicom, options);
+  // GDCM looks at every file of the folder and reads the series it finds in
+  // a bounded child (ChildRead.hpp); "no series" comes back as this text.
+  static const std::string kNoSeries = "\x01no DICOM series";
+  std::uint64_t inputBytes = 0;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec))
+    if (entry.is_regular_file(ec)) inputBytes += fileSize(entry.path());
+  auto dicom = detail::readInChild(where, "DICOM", memoryBudget(options),
+                                   childSeconds(options, inputBytes), [&]() -> Result<Volume> {
+                                     std::vector<std::string> files = dicomSeriesFiles(where);
+                                     if (files.empty()) return badInput(where, kNoSeries);
+                                     return loadSlices(where, files, SliceKind::Dicom, options);
+                                   });
+  if (dicom.ok() || dicom.error().what != kNoSeries) return dicom;
   std::vector<std::string> tiffs = tiffFiles(folder);
   if (!tiffs.empty()) return loadSlices(where, tiffs, SliceKind::Tiff, options);
   return badInput(where, "folder holds neither a DICOM series nor .tif/.tiff slices");

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,8 @@
 #include <string_view>
 #include <vector>
 
+#include "LibraryOutput.hpp"
+#include "scene/Result.hpp"
 #include "scene/VolumeSource.hpp"
 
 namespace thinvol::fuzz {
@@ -37,6 +40,19 @@ inline const std::filesystem::path& scratchRoot() {
   }();
   (void)cleanup;
   return root;
+}
+
+// The user is owed one line (Error::message() makes it one) and nothing
+// else: what a library prints while call() runs is a finding (abort()).
+template <class F>
+auto quietly(F&& call) {
+  detail::LibraryOutput said;
+  auto result = call();
+  if (const std::string text = said.take(); !text.empty()) {
+    std::fprintf(stderr, "a reader printed:\n%s\n", text.c_str());
+    std::abort();
+  }
+  return result;
 }
 
 // An empty folder for this input.

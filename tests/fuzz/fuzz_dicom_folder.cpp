@@ -3,9 +3,13 @@
 // Byte 0 even: a folder of two slices, the rest being a little-endian
 // 16-bit length n, n bytes of the first file and the second file; odd: one
 // file v.dcm. A 64 MiB budget: a header may declare any size, the reader
-// must refuse it, not allocate it. Seeds: write_dicom_seeds.
+// must refuse it, not allocate it. The reads run in a child process
+// (ChildRead.hpp), bounded here to 5 s so that libFuzzer's 10 s timeout
+// sees our bound work; nothing may be printed (FuzzScratch.hpp quietly).
+// Seeds: write_dicom_seeds.
 #include <cstddef>
 #include <cstdint>
+#include <algorithm>
 #include <string_view>
 
 #include "FuzzScratch.hpp"
@@ -30,6 +34,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   thinvol::VolumeLoadOptions o;
   o.maxMemoryBytes = std::uint64_t(64) << 20;
-  (void)thinvol::loadVolume(target, o);
+  o.readerSeconds = 5;
+  (void)thinvol::fuzz::quietly([&] { return thinvol::loadVolume(target, o); });
   return 0;
 }

@@ -3,7 +3,7 @@
 // NrrdIO). Byte 0 picks the name (.nii, .hdr with a 4 KiB .img beside it,
 // .mha, .mhd with v.raw, .nrrd, .nhdr with v.raw); the rest is the file.
 // A 64 MiB budget: a header may declare any size, the reader must refuse
-// it, not allocate it.
+// it, not allocate it; and nothing may be printed (FuzzScratch.hpp quietly).
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -23,6 +23,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   thinvol::fuzz::writeFile(dir / "v.raw", raw);
   thinvol::VolumeLoadOptions o;
   o.maxMemoryBytes = std::uint64_t(64) << 20;
-  (void)thinvol::loadVolume(file, o);
+  (void)thinvol::fuzz::quietly([&] { return thinvol::loadVolume(file, o); });
   return 0;
 }

@@ -23,8 +23,27 @@ struct Error {
   std::string where;  // usually a file path; may be empty
   std::string what;   // one line, lower case, no trailing period
 
-  // "<where>: <what>", the text after "error: " on the command line.
-  std::string message() const { return where.empty() ? what : where + ": " + what; }
+  // "<where>: <what>", the text after "error: " on the command line: one
+  // line, whatever a file name or a library's text held (a byte below a
+  // space but the tab, and DEL, shown as \xNN).
+  std::string message() const { return oneLine(where.empty() ? what : where + ": " + what); }
+
+  static std::string oneLine(const std::string& text) {
+    std::string out;
+    out.reserve(text.size());
+    for (char c : text) {
+      const unsigned char u = static_cast<unsigned char>(c);
+      if ((u >= 0x20 && u != 0x7f) || c == '\t') {
+        out += c;
+        continue;
+      }
+      static const char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 15];
+    }
+    return out;
+  }
 };
 
 inline Error badInput(std::string where, std::string what) {

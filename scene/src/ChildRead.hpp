@@ -1,0 +1,34 @@
+// Reads a volume in a forked child process, for the libraries that cannot
+// be made safe in-process: GDCM (behind ITK's DICOM reader) asserts,
+// aborts, allocates what a damaged header claims and can loop on a hostile
+// file, and no check of ours before it could cover a format that large.
+// The child runs `read`, bounded in memory (RLIMIT_AS: what the parent has
+// mapped plus twice the budget plus 1 GiB; not in the sanitizer builds)
+// and in time (killed past `seconds`), with its standard streams silenced,
+// and sends the volume or the error back through a memfd. The parent turns
+// a crash, a kill or a memory failure into one error line for `where`.
+// Peak memory: the child's volume, then the memfd's copy and the parent's
+// (twice the volume for the moment of the hand-over). Private to scene.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "scene/Result.hpp"
+#include "scene/Volume.hpp"
+
+namespace thinvol::detail {
+
+// False in the sanitizer builds, whose shadow memory an address-space
+// limit would break: there the child's memory is not bounded.
+bool readerCrashBoundsMemory();
+
+// The wall-clock bound of a child read: 30 s plus 1 s per 64 MiB of input.
+double childReadSeconds(std::uint64_t inputBytes);
+
+Result<Volume> readInChild(const std::string& where, const char* library,
+                           std::uint64_t budgetBytes, double seconds,
+                           const std::function<Result<Volume>()>& read);
+
+}  // namespace thinvol::detail
