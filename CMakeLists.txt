@@ -10,7 +10,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(THINVOL_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(THINVOL_WERROR "Treat warnings in thinvol code as errors" ON)
 option(THINVOL_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
-option(THINVOL_FUZZ "Build only scene and the libFuzzer targets of tests/fuzz (clang; scripts/fuzz.sh)" OFF)
+option(THINVOL_FUZZ "Build only scene, interaction, the libFuzzer targets of tests/fuzz and (with THINVOL_BUILD_TESTS) the scene tests, with clang's ASan + UBSan (scripts/fuzz.sh, scripts/sanitize.sh)" OFF)
 
 if(THINVOL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -20,7 +20,8 @@ endif()
 # Warnings for our code only (never for third-party headers, which are SYSTEM).
 add_library(thinvol_warnings INTERFACE)
 # -Wno-restrict: GCC 12 false positives in libstdc++ string code (GCC bug 105329).
-target_compile_options(thinvol_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-restrict $<$<BOOL:${THINVOL_WERROR}>:-Werror>)
+target_compile_options(thinvol_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
+                                                  $<$<BOOL:${THINVOL_WERROR}>:-Werror>)
 
 find_package(Threads REQUIRED)
 find_package(glm CONFIG REQUIRED)
@@ -51,6 +52,13 @@ if(THINVOL_FUZZ)
   add_subdirectory(scene)
   add_subdirectory(interaction)
   add_subdirectory(tests/fuzz)
+  if(THINVOL_BUILD_TESTS)
+    # The scene tests under the sanitizers too (scripts/sanitize.sh).
+    include(GoogleTest)
+    find_package(GTest CONFIG REQUIRED)
+    enable_testing()
+    include(tests/SceneTests.cmake)
+  endif()
   return()
 endif()
 

@@ -2,7 +2,8 @@
 # Builds the libFuzzer targets of tests/fuzz with Debian's clang (ASan + UBSan,
 # in build/fuzz, configured with THINVOL_FUZZ=ON: scene, interaction and the
 # targets only)
-# and runs one of them for SECONDS on its seed corpus.
+# and runs one of them for SECONDS on its seed corpus. THINVOL_FUZZ_BUILD
+# names another build folder (scripts/sanitize.sh: build/sanitize).
 #
 #   scripts/fuzz.sh TARGET SECONDS [libFuzzer flags...]
 #   scripts/fuzz.sh list
@@ -17,7 +18,7 @@
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
-build=$root/build/fuzz
+build=${THINVOL_FUZZ_BUILD:-$root/build/fuzz}
 targets="fuzz_zarr_metadata fuzz_zarr_chunk fuzz_zarr_store fuzz_mapped_raw fuzz_tiff_stack"
 targets="$targets fuzz_volume_file fuzz_mesh_file fuzz_session fuzz_toml fuzz_dicom_folder"
 
@@ -51,9 +52,12 @@ case $target in
 esac
 
 if [ ! -f "$build/build.ninja" ]; then
-  # Warnings are not errors here: clang warns about the GCC-only -Wno-restrict.
+  # Warnings are not errors here: the tree is kept clean for GCC's, clang's differ.
+  # -O1 and line tables only, as OSS-Fuzz builds.
   CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DTHINVOL_FUZZ=ON -DTHINVOL_BUILD_TESTS=OFF -DTHINVOL_WERROR=OFF >/dev/null
+    -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
+    -DTHINVOL_FUZZ=ON -DTHINVOL_BUILD_TESTS="${THINVOL_FUZZ_TESTS:-OFF}" -DTHINVOL_WERROR=OFF >/dev/null
 fi
 cmake --build "$build" --target "$target"
 

@@ -22,6 +22,8 @@ packages=(
   # chunked volumes: codecs, HTTP, lazy TIFF; python3-zarr writes the Zarr v2 test fixtures
   libblosc-dev libzstd-dev libcurl4-openssl-dev libtiff-dev python3-zarr python3-numcodecs python3-tifffile
   xvfb xauth xdotool python3 python3-matplotlib python3-numpy
+  # the sanitizer stage and fuzzing (scripts/sanitize.sh, fuzz.sh): clang, its runtimes, llvm-symbolizer
+  clang libclang-rt-14-dev llvm
   # GNU time: the resource-bound tests measure a command's peak RSS as a user would
   time
   # a real MRI (Colin27, /usr/share/mricron/templates/ch2better.nii.gz) for the real-data tests

@@ -137,12 +137,15 @@ TEST(Residency, CoarserLevelsByPhysicalCoordinates) {
 TEST(Residency, HugeGridsMatchSmallOnes) {
   std::mt19937 rng(21);
   SourceLevel small;
-  small.dims = {48, 40, 44};
+  // The sheet is sized to a 48 x 40 x 44 volume; the small grid reaches 16
+  // voxels past it, so that no brick of the sheet is clipped by either grid
+  // (the sheet's random pose can poke a little out of its own volume).
+  small.dims = {64, 56, 60};
   small.spacing = {0.5, 0.5, 0.75};
   small.origin = {-4.0, 1.0, 2.0};
   SourceLevel huge = small;
   huge.dims = {16384, 16384, 8192};
-  Volume v(small.dims, VoxelType::U8);
+  Volume v(glm::ivec3(48, 40, 44), VoxelType::U8);
   v.setSpacing(small.spacing);
   v.setOrigin(small.origin);
   const Shell shell = wavySheet(v, rng, 1.5);

@@ -43,7 +43,11 @@ inline MeshPair gridPair(int nu, int nv, double lu, double lv,
 // A random rotation matrix (uniform enough for property tests).
 inline glm::dmat3 randomRotation(std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
-  glm::dvec3 a(n(rng), n(rng), n(rng)), b(n(rng), n(rng), n(rng));
+  // One draw per statement: the order of a constructor's arguments is
+  // unspecified (GCC and clang differ), the rotation must not be.
+  glm::dvec3 a, b;
+  for (int i = 0; i < 3; ++i) a[i] = n(rng);
+  for (int i = 0; i < 3; ++i) b[i] = n(rng);
   glm::dvec3 x = glm::normalize(a);
   glm::dvec3 y = glm::normalize(b - glm::dot(b, x) * x);
   return glm::dmat3(x, y, glm::cross(x, y));
