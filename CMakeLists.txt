@@ -10,7 +10,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(THINVOL_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(THINVOL_WERROR "Treat warnings in thinvol code as errors" ON)
 option(THINVOL_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
-option(THINVOL_FUZZ "Build only scene, interaction, the libFuzzer targets of tests/fuzz and (with THINVOL_BUILD_TESTS) the scene tests, with clang's ASan + UBSan (scripts/fuzz.sh, scripts/sanitize.sh)" OFF)
+option(THINVOL_FUZZ "Build only scene, interaction, the libFuzzer targets of tests/fuzz and (with THINVOL_BUILD_TESTS) the scene and interaction tests, with clang's ASan + UBSan (scripts/fuzz.sh, scripts/sanitize.sh)" OFF)
 
 if(THINVOL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -58,6 +58,19 @@ if(THINVOL_FUZZ)
     find_package(GTest CONFIG REQUIRED)
     enable_testing()
     include(tests/SceneTests.cmake)
+    # The interaction tests that run no thinvol binary (the app is not built
+    # here; those that do are the *CliTest.cpp files).
+    file(GLOB THINVOL_SANITIZED_INTERACTION_TESTS CONFIGURE_DEPENDS
+         ${PROJECT_SOURCE_DIR}/tests/interaction/*.cpp)
+    list(FILTER THINVOL_SANITIZED_INTERACTION_TESTS EXCLUDE REGEX "CliTest\\.cpp$")
+    add_executable(thinvol_interaction_tests ${THINVOL_SANITIZED_INTERACTION_TESTS})
+    target_link_libraries(thinvol_interaction_tests PRIVATE thinvol_interaction thinvol_warnings
+                                                            GTest::gtest_main nlohmann_json::nlohmann_json)
+    target_include_directories(thinvol_interaction_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/scene
+                                                             ${PROJECT_SOURCE_DIR}/tests/cli)
+    target_compile_definitions(thinvol_interaction_tests PRIVATE THINVOL_BINARY="not-built-here")
+    gtest_discover_tests(thinvol_interaction_tests DISCOVERY_TIMEOUT 120
+      PROPERTIES ENVIRONMENT "THINVOL_TEST_OUTPUT_DIR=${CMAKE_BINARY_DIR}/test-output")
   endif()
   return()
 endif()

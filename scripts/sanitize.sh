@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
 # The sanitizer stage of the test command (scripts/test.sh, CI): scene,
-# interaction, the fuzz targets and the scene tests built with Debian's
-# clang, ASan + UBSan (build/sanitize, -O1, line tables); then the scene
-# tests under them, LeakSanitizer on (tests/lsan.supp holds the
+# interaction, the fuzz targets, the scene tests and the interaction tests
+# that run no binary, built with Debian's clang, ASan + UBSan (build/sanitize,
+# -O1, line tables); then those tests under them, LeakSanitizer on (tests/lsan.supp holds the
 # third-party leaks it may ignore), and a short deterministic smoke run of
 # every fuzz target on its seeds (scripts/fuzz.sh; a fixed seed and a
 # fixed number of inputs, so a clean clone repeats this run exactly).
 #
-#   scripts/sanitize.sh            build, scene tests, smoke runs
-#   scripts/sanitize.sh tests      build, scene tests only
+#   scripts/sanitize.sh            build, tests, smoke runs
+#   scripts/sanitize.sh tests      build, tests only
 #   scripts/sanitize.sh smoke      build, smoke runs only
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
