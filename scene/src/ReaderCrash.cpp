@@ -11,11 +11,13 @@
 namespace thinvol {
 namespace {
 
-// One reader at a time is marked (the readers run on the thread that opens
-// the inputs); the buffers are fixed so the handler touches no heap.
+// Per thread: the handler runs on the thread that faulted, and reads on
+// other threads neither hide nor name its file. Fixed buffers, so the
+// handler touches no heap (thread_local of the executable: no allocation on
+// access either).
 constexpr std::size_t kMaxName = 4096;
-char gFile[kMaxName + 1] = {};
-std::atomic<int> gDepth{0};
+thread_local char gFile[kMaxName + 1] = {};
+thread_local std::atomic<int> gDepth{0};
 std::atomic<int> gUserFd{-1};
 char gAltStack[1 << 16];
 

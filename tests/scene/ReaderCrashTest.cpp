@@ -4,7 +4,10 @@
 // Real signals in a forked child (gtest death tests), the real handler.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <csignal>
+#include <thread>
 
 #include "../../scene/src/LibraryOutput.hpp"
 #include "scene/ReaderCrash.hpp"
@@ -62,6 +65,23 @@ TEST_F(ReaderCrashDeathTest, TheInnerFileIsNamedThenTheOuterOneAgain) {
         std::raise(SIGBUS);
       },
       ::testing::ExitedWithCode(2), "^error: session/curved\\.ply: the reader crashed");
+}
+
+TEST_F(ReaderCrashDeathTest, AReadOnAnotherThreadDoesNotNameThisThreadsCrash) {
+  EXPECT_EXIT(
+      {
+        installReaderCrashHandler();
+        std::atomic<bool> marked{false};
+        std::thread reader([&] {
+          ReadingFile other("other.nrrd");
+          marked = true;
+          for (;;) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        });
+        reader.detach();
+        while (!marked) std::this_thread::yield();
+        std::raise(SIGSEGV);
+      },
+      ::testing::KilledBySignal(SIGSEGV), "");
 }
 
 TEST_F(ReaderCrashDeathTest, OutsideAReadTheSignalStillKills) {

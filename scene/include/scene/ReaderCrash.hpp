@@ -21,8 +21,8 @@ void installReaderCrashHandler();
 // False in the ASan builds, where installReaderCrashHandler does nothing.
 bool readerCrashHandlerAvailable();
 
-// Marks what runs from here to the end of the scope as a read of `file`
-// (nested: the inner name until it ends, then the outer one again).
+// Marks what this thread runs from here to the end of the scope as a read
+// of `file` (nested: the inner name until it ends, then the outer one again).
 class ReadingFile {
  public:
   explicit ReadingFile(std::string_view file);
