@@ -29,13 +29,17 @@ cmake --build "$build"
 if [ "$what" != smoke ]; then
   # The reports name their source lines (llvm-symbolizer); a leak that only
   # a third-party library's own state holds is in the suppressions.
-  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
-  export LSAN_OPTIONS=suppressions=$root/tests/lsan.supp:print_suppressions=0
-  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-  ctest --test-dir "$build" -j2 --timeout 900 --output-on-failure
+  # These options are the tests' alone: the smoke runs below take fuzz.sh's
+  # (no leak checks: NrrdIO leaks on a damaged gzip stream, libtiff and ITK
+  # keep process-wide state).
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
+    LSAN_OPTIONS=suppressions=$root/tests/lsan.supp:print_suppressions=0 \
+    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir "$build" -j2 --timeout 900 --output-on-failure
 fi
 
 if [ "$what" != tests ]; then
+  unset ASAN_OPTIONS LSAN_OPTIONS UBSAN_OPTIONS
   for target in $("$root/scripts/fuzz.sh" list); do
     case $target in
       fuzz_dicom_folder | fuzz_zarr_store | fuzz_tiff_stack | fuzz_mapped_raw) runs=100 ;;
