@@ -81,7 +81,7 @@ std::vector<int> identityOrder(std::size_t n) {
 
 Result<BloscShuffle> bloscShuffle(const json& s, std::size_t typesize, const std::string& where) {
   if (s.is_number_integer()) {
-    switch (s.get<int>()) {
+    switch (s.get<std::int64_t>()) {
       case 0:
         return BloscShuffle::None;
       case 1:
@@ -241,7 +241,10 @@ Result<ArrayMeta> parseArrayMetaImpl(const json& j, int format, const std::strin
   const std::size_t n = m.shape.size();
   const json fill = j.contains("fill_value") ? j["fill_value"] : json();
   if (format == 2) {
-    if (j.value("zarr_format", 0) != 2) return badInput(where, "zarr_format is not 2");
+    // An integer field read as one: value<int>() would convert any JSON
+    // number, 2.2e121 too (undefined behaviour; found by fuzz_zarr_metadata).
+    if (asUint(j.value("zarr_format", json())) != 2u)
+      return badInput(where, "zarr_format is not 2");
     auto chunks = uintList(j.value("chunks", json()), "chunks", where, true);
     if (!chunks.ok()) return chunks.error();
     m.chunks = *chunks;
@@ -282,7 +285,8 @@ Result<ArrayMeta> parseArrayMetaImpl(const json& j, int format, const std::strin
     if (sep != "." && sep != "/") return badInput(where, "dimension_separator '" + sep + "'");
     m.separator = sep[0];
   } else {
-    if (j.value("zarr_format", 0) != 3) return badInput(where, "zarr_format is not 3");
+    if (asUint(j.value("zarr_format", json())) != 3u)
+      return badInput(where, "zarr_format is not 3");
     if (j.value("node_type", std::string()) != "array")
       return badInput(where, "node_type is not array");
     const json dt = j.value("data_type", json());

@@ -247,6 +247,10 @@ TEST(ZarrSource, BadMetadataFailsWithOneLine) {
       {"fill for ints", with("fill_value", "NaN"), ErrorCode::BadInput},
       {"fill of wrong type", with("fill_value", nlohmann::json::object()), ErrorCode::BadInput},
       {"zarr_format string", with("zarr_format", "2"), ErrorCode::BadInput},
+      // A float out of int's range was converted (undefined behaviour;
+      // found by fuzz_zarr_metadata); an integer float is no integer either.
+      {"zarr_format 2.2e121", with("zarr_format", 2.2e121), ErrorCode::BadInput},
+      {"zarr_format 2.0", with("zarr_format", 2.0), ErrorCode::BadInput},
       {"100 dims", with("shape", std::vector<int>(100, 1)), ErrorCode::BadInput},
   };
   for (const Variant& v : variants) {
