@@ -78,7 +78,7 @@ std::uint64_t mappedBytes() {
   return pages * std::uint64_t(::sysconf(_SC_PAGESIZE));
 }
 
-[[noreturn]] void runChild(int fd, std::uint64_t budgetBytes,
+[[noreturn]] void runChild(int fd, std::uint64_t memoryBytes,
                            const std::function<Result<Volume>()>& read) {
   // The parent reports what happens here; the child prints nothing and
   // dies of its signals as they come.
@@ -94,7 +94,7 @@ std::uint64_t mappedBytes() {
   std::clog.rdbuf(sink.rdbuf());
   if (!kSanitized) {
     rlimit limit{};
-    limit.rlim_cur = limit.rlim_max = mappedBytes() + 2 * budgetBytes + (std::uint64_t(1) << 30);
+    limit.rlim_cur = limit.rlim_max = mappedBytes() + memoryBytes + (std::uint64_t(1) << 30);
     ::setrlimit(RLIMIT_AS, &limit);
   }
   Reply reply;
@@ -155,7 +155,7 @@ double childReadSeconds(std::uint64_t inputBytes) {
 }
 
 Result<Volume> readInChild(const std::string& where, const char* library,
-                           std::uint64_t budgetBytes, double seconds,
+                           std::uint64_t memoryBytes, double seconds,
                            const std::function<Result<Volume>()>& read) {
   const std::string reader = std::string("the ") + library + " reader";
   const int fd = ::memfd_create("thinvol-child-read", MFD_CLOEXEC);
@@ -166,7 +166,7 @@ Result<Volume> readInChild(const std::string& where, const char* library,
     ::close(fd);
     return Error{ErrorCode::Internal, where, std::string("cannot fork ") + reader};
   }
-  if (pid == 0) runChild(fd, budgetBytes, read);
+  if (pid == 0) runChild(fd, memoryBytes, read);
 
   const auto deadline =
       std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);

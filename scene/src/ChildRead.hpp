@@ -3,7 +3,7 @@
 // aborts, allocates what a damaged header claims and can loop on a hostile
 // file, and no check of ours before it could cover a format that large.
 // The child runs `read`, bounded in memory (RLIMIT_AS: what the parent has
-// mapped plus twice the budget plus 1 GiB; not in the sanitizer builds)
+// mapped plus `memoryBytes` plus 1 GiB; not in the sanitizer builds)
 // and in time (killed past `seconds`), with its standard streams silenced,
 // and sends the volume or the error back through a memfd. The parent turns
 // a crash, a kill or a memory failure into one error line for `where`.
@@ -27,8 +27,10 @@ bool readerCrashBoundsMemory();
 // The wall-clock bound of a child read: 30 s plus 1 s per 64 MiB of input.
 double childReadSeconds(std::uint64_t inputBytes);
 
+// memoryBytes: the volume budget plus what the library may hold of the
+// input besides (its size).
 Result<Volume> readInChild(const std::string& where, const char* library,
-                           std::uint64_t budgetBytes, double seconds,
+                           std::uint64_t memoryBytes, double seconds,
                            const std::function<Result<Volume>()>& read);
 
 }  // namespace thinvol::detail

@@ -470,8 +470,9 @@ Result<Volume> loadFileInProcess(const std::filesystem::path& path,
 Result<Volume> loadFile(const std::filesystem::path& path, const VolumeLoadOptions& options) {
   const Format format = formatFromName(lowerFileName(path));
   if (format != Format::Dicom && format != Format::Unknown) return loadFileInProcess(path, options);
+  const std::uint64_t inputBytes = fileSize(path);
   return detail::readInChild(path.string(), format == Format::Dicom ? "DICOM" : "ITK",
-                             memoryBudget(options), childSeconds(options, fileSize(path)),
+                             memoryBudget(options) + inputBytes, childSeconds(options, inputBytes),
                              [&] { return loadFileInProcess(path, options); });
 }
 

@@ -195,7 +195,7 @@ Result<Volume> loadFolder(const std::filesystem::path& folder, const VolumeLoadO
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(folder, ec))
     if (entry.is_regular_file(ec)) inputBytes += fileSize(entry.path());
-  auto dicom = detail::readInChild(where, "DICOM", memoryBudget(options),
+  auto dicom = detail::readInChild(where, "DICOM", memoryBudget(options) + inputBytes,
                                    childSeconds(options, inputBytes), [&]() -> Result<Volume> {
                                      std::vector<std::string> files = dicomSeriesFiles(where);
                                      if (files.empty()) return badInput(where, kNoSeries);

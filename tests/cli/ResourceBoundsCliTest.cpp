@@ -83,6 +83,34 @@ TEST_F(ResourceBounds, PeakMemoryFollowsTheVolumeBudget) {
   }
 }
 
+// DICOM is read in a child process (ChildRead): refused under a small
+// budget before anything is allocated, read under a large one with the
+// peak of parent and child at most the volume twice plus the constant.
+TEST_F(ResourceBounds, DicomReadInTheChildFollowsTheBudget) {
+  const glm::ivec3 dims(256, 256, 96);
+  const std::uint64_t bytes = std::uint64_t(dims.x) * dims.y * dims.z * 2;
+  Volume v(dims, VoxelType::U16);
+  v.updateStatistics();
+  ASSERT_TRUE(saveVolumeSlices(v, dir / "series", SliceFormat::Dicom).ok());
+  write("c.obj", "v 1 1 1\nv 100 1 1\nv 1 100 1\nf 1 2 3\n");
+  auto check = [&](const char* budget, std::uint64_t& peak) {
+    return runMeasured({"check", "--max-memory", budget, "--volume", (dir / "series").string(),
+                        "--curved", (dir / "c.obj").string(), "--flat", (dir / "c.obj").string()},
+                       peak);
+  };
+  const std::uint64_t constant = std::uint64_t(48) << 20;
+  std::uint64_t small = 0, whole = 0;
+  expectOneErrorLine(check("4M", small), "series", "--max-memory");
+  EXPECT_GT(small, 0u);
+  EXPECT_LT(small, (std::uint64_t(4) << 20) + constant);
+  const RunResult r = check("1G", whole);
+  EXPECT_NE(r.out.find("dimensions   256 x 256 x 96 (uint16)"), std::string::npos) << r.out << r.err;
+  EXPECT_LT(whole, 2 * bytes + constant);
+  std::printf("[ bounds ] DICOM series (%.0f MiB of voxels): peak RSS %.1f MiB under 4M, %.1f "
+              "MiB under 1G\n",
+              double(bytes) / 1048576.0, double(small) / 1048576.0, double(whole) / 1048576.0);
+}
+
 }  // namespace
 
 }  // namespace thinvol::test
