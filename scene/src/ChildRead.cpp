@@ -151,7 +151,7 @@ std::string signalText(int sig) {
 bool readerCrashBoundsMemory() { return !kSanitized; }
 
 double childReadSeconds(std::uint64_t inputBytes) {
-  return 30.0 + double(inputBytes) / double(std::uint64_t(64) << 20);
+  return 10.0 + double(inputBytes) / double(std::uint64_t(32) << 20);
 }
 
 Result<Volume> readInChild(const std::string& where, const char* library,

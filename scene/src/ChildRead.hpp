@@ -24,7 +24,8 @@ namespace thinvol::detail {
 // limit would break: there the child's memory is not bounded.
 bool readerCrashBoundsMemory();
 
-// The wall-clock bound of a child read: 30 s plus 1 s per 64 MiB of input.
+// The wall-clock bound of a child read: 10 s plus 1 s per 32 MiB of input
+// (GDCM's series scan took 19 s over two hostile 2 KB files).
 double childReadSeconds(std::uint64_t inputBytes);
 
 // memoryBytes: the volume budget plus what the library may hold of the

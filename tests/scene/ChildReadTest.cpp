@@ -119,5 +119,29 @@ TEST_F(ChildDicomTest, AFileGdcmAssertsOnIsOneErrorAndASeriesStillLoads) {
   EXPECT_TRUE(std::equal(series->bytes().begin(), series->bytes().end(), v.bytes().begin()));
 }
 
+// Two 2 KB files from the fuzz corpus on which GDCM's series scan spends
+// 19 s of CPU (release build, this machine): the bound ends it.
+TEST_F(ChildDicomTest, ASeriesScanThatRunsOnIsEndedAtTheBound) {
+  std::ifstream in(std::string(THINVOL_FUZZ_CORPUS_DIR) + "/fuzz_dicom_folder/gdcm_slow_scan",
+                   std::ios::binary);
+  const std::string input{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  ASSERT_GT(input.size(), 3u);
+  ASSERT_EQ(input[0] & 1, 0);  // the target's framing: a folder of two files
+  const std::string files = input.substr(1);
+  const std::size_t n = std::size_t(std::uint8_t(files[0])) | std::size_t(std::uint8_t(files[1])) << 8;
+  std::filesystem::create_directories(path("series"));
+  writeFile("series/slice_0000.dcm", files.substr(2, n));
+  writeFile("series/slice_0001.dcm", files.substr(2 + n));
+  VolumeLoadOptions o;
+  o.readerSeconds = 2;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto r = loadVolume(path("series"), o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message(), path("series").string() +
+                                     ": the DICOM reader did not finish within 2 s (a damaged or "
+                                     "hostile file)");
+  EXPECT_LT(test::secondsSince(t0), 6.0);
+}
+
 }  // namespace
 }  // namespace thinvol

@@ -41,7 +41,7 @@ struct VolumeLoadOptions {
   std::string cacheDir;
   std::uint64_t cacheDirBytes = std::uint64_t(10) << 30;
   // DICOM (and files of unknown extension) are read in a child process,
-  // killed past this many seconds; 0: 30 s plus 1 s per 64 MiB of input.
+  // killed past this many seconds; 0: 10 s plus 1 s per 32 MiB of input.
   double readerSeconds = 0;
 };
 
