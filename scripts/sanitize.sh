@@ -42,7 +42,9 @@ if [ "$what" != tests ]; then
   unset ASAN_OPTIONS LSAN_OPTIONS UBSAN_OPTIONS
   for target in $("$root/scripts/fuzz.sh" list); do
     case $target in
-      fuzz_dicom_folder | fuzz_zarr_store | fuzz_tiff_stack | fuzz_mapped_raw) runs=100 ;;
+      # GDCM's scan of a hostile folder runs to the target's 5 s bound.
+      fuzz_dicom_folder) runs=40 ;;
+      fuzz_zarr_store | fuzz_tiff_stack | fuzz_mapped_raw) runs=100 ;;
       *) runs=2000 ;;
     esac
     log=$build/smoke-$target.log
