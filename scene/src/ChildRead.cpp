@@ -1,5 +1,7 @@
 #include "ChildRead.hpp"
 
+#include "scene/ReaderCrash.hpp"
+
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
@@ -20,18 +22,6 @@
 
 namespace thinvol::detail {
 namespace {
-
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
-#else
-constexpr bool kSanitized = false;
-#endif
 
 // What the child writes at the start of the memfd; the voxels and then the
 // error text follow it.
@@ -92,7 +82,7 @@ std::uint64_t mappedBytes() {
   std::cerr.rdbuf(sink.rdbuf());
   std::cout.rdbuf(sink.rdbuf());
   std::clog.rdbuf(sink.rdbuf());
-  if (!kSanitized) {
+  if (readerCrashHandlerAvailable()) {  // no address-space limit under ASan
     rlimit limit{};
     limit.rlim_cur = limit.rlim_max = mappedBytes() + memoryBytes + (std::uint64_t(1) << 30);
     ::setrlimit(RLIMIT_AS, &limit);
@@ -134,21 +124,9 @@ std::uint64_t mappedBytes() {
   ::_exit(sent ? 0 : 3);
 }
 
-std::string signalText(int sig) {
-  switch (sig) {
-    case SIGSEGV: return "SIGSEGV, an invalid memory access";
-    case SIGBUS: return "SIGBUS, a bus error";
-    case SIGFPE: return "SIGFPE, an arithmetic fault";
-    case SIGILL: return "SIGILL, an illegal instruction";
-    case SIGABRT: return "SIGABRT, an abort or a failed assertion";
-    case SIGKILL: return "SIGKILL";
-    default: return "signal " + std::to_string(sig);
-  }
-}
-
 }  // namespace
 
-bool readerCrashBoundsMemory() { return !kSanitized; }
+bool readerCrashBoundsMemory() { return readerCrashHandlerAvailable(); }
 
 double childReadSeconds(std::uint64_t inputBytes) {
   return 10.0 + double(inputBytes) / double(std::uint64_t(32) << 20);
@@ -191,7 +169,7 @@ Result<Volume> readInChild(const std::string& where, const char* library,
     return badInput(where, reader + " did not finish within " + std::to_string(int(seconds)) +
                                " s (a damaged or hostile file)");
   if (WIFSIGNALED(status))
-    return badInput(where, reader + " crashed on this file (" + signalText(WTERMSIG(status)) +
+    return badInput(where, reader + " crashed on this file (" + fatalSignalText(WTERMSIG(status)) +
                                "): it is damaged or not what its name says");
   Reply reply;
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !readAt(fd, &reply, sizeof reply, 0) ||

@@ -21,17 +21,6 @@ thread_local std::atomic<int> gDepth{0};
 std::atomic<int> gUserFd{-1};
 char gAltStack[1 << 16];
 
-const char* signalName(int sig) {
-  switch (sig) {
-    case SIGSEGV: return "SIGSEGV, an invalid memory access";
-    case SIGBUS: return "SIGBUS, a bus error";
-    case SIGFPE: return "SIGFPE, an arithmetic fault";
-    case SIGILL: return "SIGILL, an illegal instruction";
-    case SIGABRT: return "SIGABRT, an abort";
-    default: return "a fatal signal";
-  }
-}
-
 void writeAll(int fd, const char* s) {
   std::size_t n = std::strlen(s);
   while (n > 0) {
@@ -52,7 +41,7 @@ void onFatalSignal(int sig) {
   writeAll(fd, "error: ");
   writeAll(fd, gFile);
   writeAll(fd, ": the reader crashed on this file (");
-  writeAll(fd, signalName(sig));
+  writeAll(fd, fatalSignalText(sig));
   writeAll(fd, "): it is damaged or not what its name says\n");
   ::_exit(2);
 }
@@ -68,6 +57,18 @@ void onFatalSignal(int sig) {
 #define THINVOL_SANITIZED 1
 #endif
 #endif
+
+const char* fatalSignalText(int sig) {
+  switch (sig) {
+    case SIGSEGV: return "SIGSEGV, an invalid memory access";
+    case SIGBUS: return "SIGBUS, a bus error";
+    case SIGFPE: return "SIGFPE, an arithmetic fault";
+    case SIGILL: return "SIGILL, an illegal instruction";
+    case SIGABRT: return "SIGABRT, an abort or a failed assertion";
+    case SIGKILL: return "SIGKILL";
+    default: return "a fatal signal";
+  }
+}
 
 bool readerCrashHandlerAvailable() {
 #ifdef THINVOL_SANITIZED

@@ -20,6 +20,9 @@ namespace thinvol {
 void installReaderCrashHandler();
 // False in the ASan builds, where installReaderCrashHandler does nothing.
 bool readerCrashHandlerAvailable();
+// "SIGSEGV, an invalid memory access", ...: a fatal signal for a message
+// (async-signal-safe: a constant string).
+const char* fatalSignalText(int sig);
 
 // Marks what this thread runs from here to the end of the scope as a read
 // of `file` (nested: the inner name until it ends, then the outer one again).
