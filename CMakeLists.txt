@@ -10,7 +10,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(THINVOL_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(THINVOL_WERROR "Treat warnings in thinvol code as errors" ON)
 option(THINVOL_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
-option(THINVOL_FUZZ "Build only scene, interaction, the libFuzzer targets of tests/fuzz and (with THINVOL_BUILD_TESTS) the scene and interaction tests, with clang's ASan + UBSan (scripts/fuzz.sh, scripts/sanitize.sh)" OFF)
+option(THINVOL_FUZZ "Build scene, interaction and the libFuzzer targets of tests/fuzz with clang's ASan + UBSan, and with THINVOL_BUILD_TESTS also the app and the scene, interaction and CLI tests (scripts/fuzz.sh, scripts/sanitize.sh)" OFF)
 
 if(THINVOL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -44,7 +44,7 @@ find_package(Vulkan REQUIRED)
 
 if(THINVOL_FUZZ)
   # libFuzzer's coverage, ASan and UBSan in scene, interaction and the
-  # targets; nothing else of the tree is built (scripts/fuzz.sh configures build/fuzz).
+  # targets (scripts/fuzz.sh configures build/fuzz with these alone).
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined
                       "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/ItkClangCompat.hpp")
@@ -53,24 +53,21 @@ if(THINVOL_FUZZ)
   add_subdirectory(interaction)
   add_subdirectory(tests/fuzz)
   if(THINVOL_BUILD_TESTS)
-    # The scene tests under the sanitizers too (scripts/sanitize.sh).
-    include(GoogleTest)
+    # The whole app too, so that the scene, interaction and CLI tests run
+    # under the sanitizers (scripts/sanitize.sh).
+    add_subdirectory(renderer)
+    add_subdirectory(bench)
+    add_subdirectory(xr_app)
     find_package(GTest CONFIG REQUIRED)
     enable_testing()
-    include(tests/SceneTests.cmake)
-    # The interaction tests that run no thinvol binary (the app is not built
-    # here; those that do are the *CliTest.cpp files).
-    file(GLOB THINVOL_SANITIZED_INTERACTION_TESTS CONFIGURE_DEPENDS
-         ${PROJECT_SOURCE_DIR}/tests/interaction/*.cpp)
-    list(FILTER THINVOL_SANITIZED_INTERACTION_TESTS EXCLUDE REGEX "CliTest\\.cpp$")
-    add_executable(thinvol_interaction_tests ${THINVOL_SANITIZED_INTERACTION_TESTS})
-    target_link_libraries(thinvol_interaction_tests PRIVATE thinvol_interaction thinvol_warnings
-                                                            GTest::gtest_main nlohmann_json::nlohmann_json)
-    target_include_directories(thinvol_interaction_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/scene
-                                                             ${PROJECT_SOURCE_DIR}/tests/cli)
-    target_compile_definitions(thinvol_interaction_tests PRIVATE THINVOL_BINARY="not-built-here")
-    gtest_discover_tests(thinvol_interaction_tests DISCOVERY_TIMEOUT 120
-      PROPERTIES ENVIRONMENT "THINVOL_TEST_OUTPUT_DIR=${CMAKE_BINARY_DIR}/test-output")
+    add_subdirectory(tests)
+    # The app and the CLI tests' own code at -O0: it compiles in half the
+    # time, and its hot loops are in scene (-O1) and in the Vulkan driver.
+    # The scene and interaction tests keep -O1: their brute-force checks
+    # run in the test code.
+    foreach(target thinvol_renderer thinvol_bench thinvol_app thinvol thinvol_cli_tests)
+      target_compile_options(${target} PRIVATE -O0)
+    endforeach()
   endif()
   return()
 endif()

@@ -52,12 +52,9 @@ case $target in
 esac
 
 if [ ! -f "$build/build.ninja" ]; then
-  # Warnings are not errors here: the tree is kept clean for GCC's, clang's differ.
-  # -O1 and line tables only, as OSS-Fuzz builds.
-  CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
-    -DTHINVOL_FUZZ=ON -DTHINVOL_BUILD_TESTS="${THINVOL_FUZZ_TESTS:-OFF}" -DTHINVOL_WERROR=OFF >/dev/null
+  # The `asan` preset's compiler and flags (clang, -O1, line tables, as
+  # OSS-Fuzz builds), without the app and the tests.
+  (cd "$root" && cmake --preset asan -B "$build" -DTHINVOL_BUILD_TESTS=OFF >/dev/null)
 fi
 cmake --build "$build" --target "$target"
 

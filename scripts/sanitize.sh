@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# The sanitizer stage of the test command (scripts/test.sh, CI): scene,
-# interaction, the fuzz targets, the scene tests and the interaction tests
-# that run no binary, built with Debian's clang, ASan + UBSan (build/sanitize,
-# -O1, line tables); then those tests under them, LeakSanitizer on (tests/lsan.supp holds the
+# The sanitizer stage of the test command (scripts/test.sh, CI): the `asan`
+# preset (build/sanitize: Debian's clang, ASan + UBSan, scene and
+# interaction at -O1 with libFuzzer's coverage, the app, renderer and tests
+# at -O0, line tables), then the scene, interaction and command-line tests
+# under the sanitizers with LeakSanitizer on (`ctest --preset asan`: the
+# spawned thinvol binaries are sanitized too; tests/lsan.supp holds the
 # third-party leaks it may ignore), and a short deterministic smoke run of
 # every fuzz target on its seeds (scripts/fuzz.sh; a fixed seed and a
 # fixed number of inputs, so a clean clone repeats this run exactly).
@@ -14,28 +16,18 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=$root/build/sanitize
 what=${1:-all}
-export THINVOL_FUZZ_BUILD=$build THINVOL_FUZZ_TESTS=ON
+export THINVOL_FUZZ_BUILD=$build
 
-# Configures the folder (fuzz.sh does it the same way), then builds it all.
-"$root/scripts/fuzz.sh" list >/dev/null
-if [ ! -f "$build/build.ninja" ]; then
-  CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
-    -DTHINVOL_FUZZ=ON -DTHINVOL_BUILD_TESTS=ON -DTHINVOL_WERROR=OFF >/dev/null
-fi
-cmake --build "$build"
+cd "$root"
+[ -f "$build/build.ninja" ] || cmake --preset asan >/dev/null
+cmake --build --preset asan
 
 if [ "$what" != smoke ]; then
-  # The reports name their source lines (llvm-symbolizer); a leak that only
-  # a third-party library's own state holds is in the suppressions.
-  # These options are the tests' alone: the smoke runs below take fuzz.sh's
-  # (no leak checks: NrrdIO leaks on a damaged gzip stream, libtiff and ITK
-  # keep process-wide state).
-  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
-    LSAN_OPTIONS=suppressions=$root/tests/lsan.supp:print_suppressions=0 \
-    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --test-dir "$build" -j2 --timeout 900 --output-on-failure
+  # The reports name their source lines (llvm-symbolizer). The preset's
+  # options are the tests' alone: the smoke runs below take fuzz.sh's (no
+  # leak checks: NrrdIO leaks on a damaged gzip stream, libtiff and ITK keep
+  # process-wide state).
+  ctest --preset asan
 fi
 
 if [ "$what" != tests ]; then

@@ -10,5 +10,5 @@ scripts/setup.sh
 cmake --preset release
 cmake --build --preset release
 ctest --preset release
-# The scene and interaction tests under ASan + UBSan and a smoke run of every fuzz target.
+# The scene, interaction and CLI tests under ASan + UBSan (the asan preset) and a smoke run of every fuzz target.
 scripts/sanitize.sh

@@ -16,18 +16,6 @@ if(THINVOL_INTERACTION_TEST_SOURCES)
     PROPERTIES ENVIRONMENT "THINVOL_TEST_OUTPUT_DIR=${CMAKE_BINARY_DIR}/test-output")
 endif()
 
-# The GPU renderer against the CPU reference, with the validation layer on
-# (THINVOL_VALIDATION=1): any validation message fails a test.
-file(GLOB THINVOL_RENDERER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/renderer/*.cpp)
-if(THINVOL_RENDERER_TEST_SOURCES)
-  add_executable(thinvol_renderer_tests ${THINVOL_RENDERER_TEST_SOURCES})
-  target_include_directories(thinvol_renderer_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/scene)
-  target_link_libraries(thinvol_renderer_tests PRIVATE thinvol_renderer thinvol_scene thinvol_warnings
-                                                       GTest::gtest_main)
-  gtest_discover_tests(thinvol_renderer_tests DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "THINVOL_VALIDATION=1")
-endif()
-
 # The command line, exercised as a user runs it (exit codes, messages, files).
 file(GLOB THINVOL_CLI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 if(THINVOL_CLI_TEST_SOURCES)
@@ -40,6 +28,21 @@ if(THINVOL_CLI_TEST_SOURCES)
   add_dependencies(thinvol_cli_tests thinvol)
   gtest_discover_tests(thinvol_cli_tests DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "THINVOL_TEST_OUTPUT_DIR=${CMAKE_BINARY_DIR}/test-output")
+endif()
+
+# The sanitizer build (THINVOL_FUZZ, scripts/sanitize.sh) runs the suites
+# above: scene, interaction and the command line.
+if(NOT THINVOL_FUZZ)
+# The GPU renderer against the CPU reference, with the validation layer on
+# (THINVOL_VALIDATION=1): any validation message fails a test.
+file(GLOB THINVOL_RENDERER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/renderer/*.cpp)
+if(THINVOL_RENDERER_TEST_SOURCES)
+  add_executable(thinvol_renderer_tests ${THINVOL_RENDERER_TEST_SOURCES})
+  target_include_directories(thinvol_renderer_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/scene)
+  target_link_libraries(thinvol_renderer_tests PRIVATE thinvol_renderer thinvol_scene thinvol_warnings
+                                                       GTest::gtest_main)
+  gtest_discover_tests(thinvol_renderer_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "THINVOL_VALIDATION=1")
 endif()
 
 # The desktop window under Xvfb (started by the test), driven by xdotool,
@@ -91,4 +94,5 @@ if(THINVOL_BENCH_TEST_SOURCES)
   add_dependencies(thinvol_bench_tests thinvol)
   gtest_discover_tests(thinvol_bench_tests DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "THINVOL_VALIDATION=1" TIMEOUT 300)
+endif()
 endif()

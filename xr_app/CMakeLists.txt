@@ -21,6 +21,11 @@ target_compile_definitions(thinvol_app PRIVATE THINVOL_VERSION="${PROJECT_VERSIO
 
 add_executable(thinvol main.cpp)
 target_link_libraries(thinvol PRIVATE thinvol_app thinvol_warnings)
+if(THINVOL_FUZZ OR THINVOL_SANITIZE)
+  # The libraries' dlclose calls bind to this one (SanitizerNoDlclose.cpp).
+  target_sources(thinvol PRIVATE SanitizerNoDlclose.cpp)
+  target_link_options(thinvol PRIVATE -Wl,--export-dynamic-symbol=dlclose)
+endif()
 set_target_properties(thinvol PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # The Vulkan and OpenXR idiom `VkFooCreateInfo info{VK_STRUCTURE_TYPE_FOO_CREATE_INFO};`
 # / `XrFoo x{XR_TYPE_FOO};` (the window's swapchain code, the XR app)

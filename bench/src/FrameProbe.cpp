@@ -112,8 +112,7 @@ Result<std::vector<glm::vec3>> FrameProbe::run(const std::vector<FrameProbeCase>
   ai.descriptorSetCount = 1;
   ai.pSetLayouts = &setLayout;
   VkDescriptorSet set = VK_NULL_HANDLE;
-  CHECK_VK(vkAllocateDescriptorSets(d, &ai, &set));
-  device_.setName(set, VK_OBJECT_TYPE_DESCRIPTOR_SET, "frame probe descriptor set");
+  CHECK_VK(vkAllocateDescriptorSets(d, &ai, &set));  // not named: Device::setName
   VkDescriptorBufferInfo bi[2] = {{input->handle(), 0, inBytes}, {output->handle(), 0, outBytes}};
   VkWriteDescriptorSet w[2] = {};
   for (int i = 0; i < 2; ++i) {

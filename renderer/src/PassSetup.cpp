@@ -57,8 +57,8 @@ DescriptorSetup singleDescriptorSet(const Device& device,
   ds.descriptorPool = pool;
   ds.descriptorSetCount = 1;
   ds.pSetLayouts = &setLayout;
+  // Not named (Device::setName): its pool's name stands for it.
   CHECK_VK(vkAllocateDescriptorSets(d, &ds, &s.set));
-  device.setName(s.set, VK_OBJECT_TYPE_DESCRIPTOR_SET, (name + " descriptor set").c_str());
   return s;
 }
 

@@ -82,7 +82,7 @@ std::uint64_t mappedBytes() {
   std::cerr.rdbuf(sink.rdbuf());
   std::cout.rdbuf(sink.rdbuf());
   std::clog.rdbuf(sink.rdbuf());
-  if (readerCrashHandlerAvailable()) {  // no address-space limit under ASan
+  if (!sanitizedBuild()) {  // no address-space limit under ASan
     rlimit limit{};
     limit.rlim_cur = limit.rlim_max = mappedBytes() + memoryBytes + (std::uint64_t(1) << 30);
     ::setrlimit(RLIMIT_AS, &limit);
@@ -125,8 +125,6 @@ std::uint64_t mappedBytes() {
 }
 
 }  // namespace
-
-bool readerCrashBoundsMemory() { return readerCrashHandlerAvailable(); }
 
 double childReadSeconds(std::uint64_t inputBytes) {
   return 10.0 + double(inputBytes) / double(std::uint64_t(32) << 20);

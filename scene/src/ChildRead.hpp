@@ -20,10 +20,6 @@
 
 namespace thinvol::detail {
 
-// False in the sanitizer builds, whose shadow memory an address-space
-// limit would break: there the child's memory is not bounded.
-bool readerCrashBoundsMemory();
-
 // The wall-clock bound of a child read: 10 s plus 1 s per 32 MiB of input
 // (GDCM's series scan took 19 s over two hostile 2 KB files).
 double childReadSeconds(std::uint64_t inputBytes);

@@ -70,13 +70,15 @@ const char* fatalSignalText(int sig) {
   }
 }
 
-bool readerCrashHandlerAvailable() {
+bool sanitizedBuild() {
 #ifdef THINVOL_SANITIZED
-  return false;
-#else
   return true;
+#else
+  return false;
 #endif
 }
+
+bool readerCrashHandlerAvailable() { return !sanitizedBuild(); }
 
 void installReaderCrashHandler() {
   if (!readerCrashHandlerAvailable()) return;

@@ -5,10 +5,13 @@
 // under 1G within the volume plus the reader's one staging copy plus a
 // constant; a TIFF over the budget is read lazily instead (`check` reads
 // none of its voxels), also far below the volume. The peak is GNU time's
-// %M of the command (scripts/setup.sh installs `time`).
+// %M of the command (scripts/setup.sh installs `time`). In the sanitizer
+// build (scripts/sanitize.sh) the peak holds ASan's shadow memory and
+// quarantine, so there the results are checked and the peaks only printed.
 #include <fstream>
 
 #include "CliTestUtil.hpp"
+#include "scene/ReaderCrash.hpp"
 #include "scene/Volume.hpp"
 #include "scene/VolumeIO.hpp"
 
@@ -66,16 +69,18 @@ TEST_F(ResourceBounds, PeakMemoryFollowsTheVolumeBudget) {
     } else {
       expectOneErrorLine(refused, f.filename().string(), "--max-memory");
     }
-    // The budget plus a constant (the process itself: ~35 MiB here).
-    const std::uint64_t constant = std::uint64_t(48) << 20;
-    EXPECT_GT(small, 0u);
-    EXPECT_LT(small, (std::uint64_t(16) << 20) + constant) << "more than the 16M budget";
     const RunResult r = check(f, "1G", whole);
     EXPECT_NE(r.out.find("dimensions   256 x 256 x 1024"), std::string::npos) << r.out << r.err;
-    // The volume, one staging copy (niftilib reads into its own buffer,
-    // converting readers stage), and the constant.
+    EXPECT_GT(small, 0u);
     EXPECT_GT(whole, bytes);
-    EXPECT_LT(whole, 2 * bytes + constant);
+    if (!sanitizedBuild()) {
+      // The budget plus a constant (the process itself: ~35 MiB here).
+      const std::uint64_t constant = std::uint64_t(48) << 20;
+      EXPECT_LT(small, (std::uint64_t(16) << 20) + constant) << "more than the 16M budget";
+      // The volume, one staging copy (niftilib reads into its own buffer,
+      // converting readers stage), and the constant.
+      EXPECT_LT(whole, 2 * bytes + constant);
+    }
     std::printf("[ bounds ] %s (%.0f MiB of voxels): peak RSS %.1f MiB under 16M, %.1f MiB "
                 "under 1G\n",
                 f.filename().string().c_str(), double(bytes) / mib, double(small) / mib,
@@ -98,14 +103,16 @@ TEST_F(ResourceBounds, DicomReadInTheChildFollowsTheBudget) {
                         "--curved", (dir / "c.obj").string(), "--flat", (dir / "c.obj").string()},
                        peak);
   };
-  const std::uint64_t constant = std::uint64_t(48) << 20;
   std::uint64_t small = 0, whole = 0;
   expectOneErrorLine(check("4M", small), "series", "--max-memory");
-  EXPECT_GT(small, 0u);
-  EXPECT_LT(small, (std::uint64_t(4) << 20) + constant);
   const RunResult r = check("1G", whole);
   EXPECT_NE(r.out.find("dimensions   256 x 256 x 96 (uint16)"), std::string::npos) << r.out << r.err;
-  EXPECT_LT(whole, 2 * bytes + constant);
+  EXPECT_GT(small, 0u);
+  if (!sanitizedBuild()) {
+    const std::uint64_t constant = std::uint64_t(48) << 20;
+    EXPECT_LT(small, (std::uint64_t(4) << 20) + constant);
+    EXPECT_LT(whole, 2 * bytes + constant);
+  }
   std::printf("[ bounds ] DICOM series (%.0f MiB of voxels): peak RSS %.1f MiB under 4M, %.1f "
               "MiB under 1G\n",
               double(bytes) / 1048576.0, double(small) / 1048576.0, double(whole) / 1048576.0);

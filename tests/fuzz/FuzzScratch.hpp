@@ -63,8 +63,12 @@ inline std::filesystem::path freshScratch() {
   return scratchRoot();
 }
 
+// A file the input's own layout makes impossible (a key "0/c/1" and then
+// "0/c/1/2": no folder can hold both) is left out, as no store has it.
 inline void writeFile(const std::filesystem::path& p, std::string_view bytes) {
-  std::filesystem::create_directories(p.parent_path());
+  std::error_code ec;
+  std::filesystem::create_directories(p.parent_path(), ec);
+  if (ec) return;
   std::ofstream(p, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
 }
 

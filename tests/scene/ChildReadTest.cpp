@@ -16,13 +16,13 @@
 
 #include "../../scene/src/ChildRead.hpp"
 #include "TempDir.hpp"
+#include "scene/ReaderCrash.hpp"
 #include "scene/VolumeIO.hpp"
 
 namespace thinvol {
 namespace {
 
 using detail::readInChild;
-using detail::readerCrashBoundsMemory;
 constexpr std::uint64_t kBudget = std::uint64_t(256) << 20;
 
 TEST(ChildRead, TheVolumeAndItsGeometryComeBackWhole) {
@@ -81,7 +81,7 @@ TEST(ChildRead, AHangIsKilledAtTheTimeBound) {
 }
 
 TEST(ChildRead, AnAllocationPastTheMemoryBoundIsAnError) {
-  if (!readerCrashBoundsMemory()) GTEST_SKIP() << "no address-space limit in sanitizer builds";
+  if (sanitizedBuild()) GTEST_SKIP() << "no address-space limit in sanitizer builds";
   auto got = readInChild("big.dcm", "DICOM", kBudget, 30, []() -> Result<Volume> {
     std::vector<char> claimed(std::size_t(64) << 30);  // what a damaged header claims
     claimed[claimed.size() - 1] = 1;

@@ -68,7 +68,9 @@ class Device {
   // figure when available, else 80% of the largest device-local heap.
   VkDeviceSize deviceLocalBudget() const;
 
-  // A debug name on an object (style: every Vulkan object is named).
+  // A debug name on an object (style: every Vulkan object is named, but for
+  // descriptor sets: lavapipe 22.3 never frees the name of a set freed with
+  // its pool, a leak LeakSanitizer reports at every exit).
   template <class T>
   void setName(T handle, VkObjectType type, const std::string& name) const {
     instance_.setObjectName(device_, type, std::uint64_t(reinterpret_cast<std::uintptr_t>(handle)),

@@ -20,6 +20,10 @@ namespace thinvol {
 void installReaderCrashHandler();
 // False in the ASan builds, where installReaderCrashHandler does nothing.
 bool readerCrashHandlerAvailable();
+// True in the ASan builds (scripts/sanitize.sh, scripts/fuzz.sh, the asan
+// preset): no address-space limits there, and peak RSS holds ASan's shadow
+// memory and quarantine.
+bool sanitizedBuild();
 // "SIGSEGV, an invalid memory access", ...: a fatal signal for a message
 // (async-signal-safe: a constant string).
 const char* fatalSignalText(int sig);
