@@ -100,13 +100,17 @@ TEST_F(ExportStagingCli, FailuresLeaveNothingAndExistingFoldersKeepTheirFiles) {
   EXPECT_FALSE(fs::exists(out / "layers" / "04.tif"));
   EXPECT_EQ(entries(), before + 1) << "no temporary folder left";
 
-  // Interrupted: SIGINT three seconds into a large export.
+  // Interrupted: SIGINT into a large export, once its progress shows (the
+  // handler is in place by then; a fixed delay raced a slow start under
+  // ASan on a loaded machine, where the background job's inherited
+  // SIG_IGN still held).
   const fs::path big = dir / "big";
+  const std::string err = thinvol::test::shellQuote((dir / "err.txt").string());
   std::string cmd = thinvol::test::shellQuote(THINVOL_BINARY);
   for (const auto& a : exportArgs(big, {"--threads", "1"}, "96", "4096"))
     cmd += " " + thinvol::test::shellQuote(a);
-  cmd = "(" + cmd + " 2>" + thinvol::test::shellQuote((dir / "err.txt").string()) +
-        " & pid=$!; sleep 3; kill -INT $pid; wait $pid; echo $? >" +
+  cmd = "(" + cmd + " 2>" + err + " & pid=$!; for i in $(seq 1200); do grep -q 'export:' " + err +
+        " && break; sleep 0.1; done; sleep 1; kill -INT $pid; wait $pid; echo $? >" +
         thinvol::test::shellQuote((dir / "code.txt").string()) + ")";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_EQ(thinvol::test::slurp(dir / "code.txt"), "130\n")
