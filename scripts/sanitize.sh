@@ -10,6 +10,7 @@
 # fixed number of inputs, so a clean clone repeats this run exactly).
 #
 #   scripts/sanitize.sh            build, tests, smoke runs
+#   scripts/sanitize.sh build      build only
 #   scripts/sanitize.sh tests      build, tests only
 #   scripts/sanitize.sh smoke      build, smoke runs only
 set -euo pipefail
@@ -21,6 +22,7 @@ export THINVOL_FUZZ_BUILD=$build
 cd "$root"
 [ -f "$build/build.ninja" ] || cmake --preset asan >/dev/null
 cmake --build --preset asan
+[ "$what" != build ] || exit 0
 
 if [ "$what" != smoke ]; then
   # The reports name their source lines (llvm-symbolizer). The preset's
