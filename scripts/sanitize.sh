@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The sanitizer stage of the test command (scripts/test.sh, CI): the `asan`
 # preset (build/sanitize: Debian's clang, ASan + UBSan, scene and
-# interaction at -O1 with libFuzzer's coverage, the app, renderer and tests
-# at -O0, line tables), then the scene, interaction and command-line tests
+# interaction at -O1 with libFuzzer's coverage, the renderer, bench, app and
+# the CLI tests' own code at -O0, line tables), then the scene, interaction and command-line tests
 # under the sanitizers with LeakSanitizer on (`ctest --preset asan`: the
 # spawned thinvol binaries are sanitized too; tests/lsan.supp holds the
 # third-party leaks it may ignore), and a short deterministic smoke run of

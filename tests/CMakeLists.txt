@@ -1,7 +1,18 @@
 include(GoogleTest)
 
-# One GoogleTest binary per module; scene's also in the sanitizer build.
-include(${CMAKE_CURRENT_SOURCE_DIR}/SceneTests.cmake)
+# One GoogleTest binary per module.
+
+# The scene module.
+file(GLOB THINVOL_SCENE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scene/*.cpp)
+add_executable(thinvol_scene_tests ${THINVOL_SCENE_TEST_SOURCES})
+target_link_libraries(thinvol_scene_tests PRIVATE thinvol_scene thinvol_warnings GTest::gtest_main
+                                                  nlohmann_json::nlohmann_json)
+target_compile_definitions(thinvol_scene_tests PRIVATE
+  THINVOL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  THINVOL_FUZZ_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus"
+  THINVOL_EXPECTED_IMAGES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/expected_images")
+gtest_discover_tests(thinvol_scene_tests DISCOVERY_TIMEOUT 120
+  PROPERTIES ENVIRONMENT "THINVOL_TEST_OUTPUT_DIR=${CMAKE_BINARY_DIR}/test-output")
 
 file(GLOB THINVOL_INTERACTION_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/interaction/*.cpp)
 if(THINVOL_INTERACTION_TEST_SOURCES)
